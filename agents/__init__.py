@@ -1,0 +1,1 @@
+"""Baselines, training, evaluation and the ``suspension-gym`` command line."""

@@ -1,0 +1,76 @@
+"""The ``suspension-gym`` command line.
+
+Each subcommand lives in its own module exposing ``add_arguments(parser)`` and
+``run(args) -> int``; modules are imported only when their subcommand runs, so
+``suspension-gym comfort`` never pays for torch or matplotlib start-up it does not use.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+# name -> (module, one-line help). Order is the order shown by --help.
+SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "demo": ("suspension_gym.agents.demo_cmd", "evaluate shipped agents and baselines on defaults"),
+    "simulate": ("suspension_gym.envs.sim.cli", "simulate a vehicle over a road, write CSV/JSON"),
+    "comfort": ("suspension_gym.envs.comfort.cli", "ISO 2631-1 metrics of acceleration records"),
+    "reproduce": ("suspension_gym.envs.reproduce.cli", "reproduce the source papers' numbers"),
+    "bench": ("suspension_gym.envs.benchmarks.cli", "accuracy and throughput benchmarks"),
+    "train": ("suspension_gym.agents.train_cmd", "train an SB3 agent"),
+    "evaluate": ("suspension_gym.agents.evaluate_cmd", "evaluate policies on a scenario suite"),
+    "diagnose": ("suspension_gym.envs.diagnosis.cli", "sim-to-real gap diagnosis from logs"),
+    "diagnose-benchmark": (
+        "suspension_gym.envs.diagnosis.benchmark_cli",
+        "blind benchmark of the diagnosis on synthetic logs",
+    ),
+}
+
+
+def _available() -> dict[str, tuple[str, str]]:
+    """Subcommands whose module is installed (lets optional pieces ship independently)."""
+    found = {}
+    for name, (module, help_) in SUBCOMMANDS.items():
+        if importlib.util.find_spec(module) is not None:
+            found[name] = (module, help_)
+    return found
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, dict[str, str]]:
+    from suspension_gym import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="suspension-gym",
+        description="Vehicle active-suspension dynamics, roads, comfort metrics and RL environments.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    modules = {}
+    for name, (module_name, help_) in _available().items():
+        module = importlib.import_module(module_name)
+        p = sub.add_parser(name, help=help_, description=(module.__doc__ or help_).strip())
+        module.add_arguments(p)
+        modules[name] = module_name
+    return parser, modules
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser, modules = build_parser()
+    args = parser.parse_args(argv)
+    if not args.command:
+        parser.print_help()
+        return 2
+    module = importlib.import_module(modules[args.command])
+    try:
+        return int(module.run(args) or 0)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"suspension-gym {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

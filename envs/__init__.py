@@ -1,0 +1,1 @@
+"""Physics, roads, comfort metrics, simulation, Gymnasium environments and sim-to-real diagnosis."""

@@ -1,0 +1,1 @@
+"""Benchmarks (``suspension-gym bench``): accuracy against solve_ivp and throughput."""

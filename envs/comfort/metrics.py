@@ -1,0 +1,166 @@
+"""ISO 2631-1 vibration magnitudes of weighted acceleration records.
+
+Every function takes the *weighted* acceleration ``a_w`` [m/s^2] (see
+:func:`~suspension_gym.envs.comfort.filtering.weighted`) sampled uniformly at ``fs`` [Hz],
+time along ``axis`` (default last) and any other axes as a batch; results drop the time
+axis. Integrals are rectangle sums over the samples, so a record of ``n`` samples lasts
+``T = n / fs``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import signal as sps
+
+
+def _prepare(a_w, axis: int) -> np.ndarray:
+    x = np.moveaxis(np.asarray(a_w, dtype=float), axis, -1)
+    if x.shape[-1] == 0:
+        raise ValueError("empty record: need at least one sample")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("record contains NaN or infinite values")
+    return x
+
+
+def _check_fs(fs: float) -> float:
+    fs = float(fs)
+    if not (np.isfinite(fs) and fs > 0.0):
+        raise ValueError(f"sample rate must be positive and finite, got {fs}")
+    return fs
+
+
+def rms(a_w, *, axis: int = -1) -> np.ndarray:
+    """Root-mean-square value (ISO 2631-1 eq. 1) [m/s^2].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(1000) / 100.0
+    >>> round(float(rms(2.0 * np.sin(2 * np.pi * t))), 6)  # A / sqrt(2)
+    1.414214
+    """
+    x = _prepare(a_w, axis)
+    return np.sqrt(np.mean(x * x, axis=-1))
+
+
+def vdv(a_w, fs: float, *, axis: int = -1) -> np.ndarray:
+    """Fourth-power vibration dose value ``(int a_w^4 dt)^(1/4)`` (ISO 2631-1 eq. 5) [m/s^1.75].
+
+    For a sine of amplitude ``A`` over whole periods, ``VDV = A (3 T / 8)^(1/4)``. Doses of
+    consecutive records combine as ``(sum VDV_i^4)^(1/4)``.
+    """
+    x = _prepare(a_w, axis)
+    return (np.sum(x ** 4, axis=-1) / _check_fs(fs)) ** 0.25
+
+
+def running_rms(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
+                axis: int = -1) -> np.ndarray:
+    """Running RMS of ISO 2631-1 6.3.1 [m/s^2], time along the last axis of the result.
+
+    Parameters
+    ----------
+    a_w : array_like
+        Weighted acceleration [m/s^2].
+    fs : float
+        Sample rate [Hz].
+    tau : float, default 1.0
+        Integration time [s]; ISO 2631-1 recommends 1 s for MTVV.
+    method : {"linear", "exponential"}
+        ``"linear"`` (eq. 2): ``sqrt(1/tau int_{t0-tau}^{t0} a_w^2 dt)`` over a rectangular
+        window of ``round(tau fs)`` samples, evaluated only where the window lies inside
+        the record (``n - round(tau fs) + 1`` values; none is made up from the time before
+        the record). ``"exponential"`` (eq. 3, ISO 8041): one-pole average of ``a_w^2``
+        with time constant ``tau``, started from zero, one value per sample.
+
+    Raises
+    ------
+    ValueError
+        If the linear window is longer than the record or shorter than one sample.
+    """
+    x = _prepare(a_w, axis)
+    fs = _check_fs(fs)
+    if not (np.isfinite(tau) and tau > 0.0):
+        raise ValueError(f"tau must be positive, got {tau}")
+    sq = x * x
+    if method == "exponential":
+        alpha = np.exp(-1.0 / (tau * fs))
+        ms = sps.lfilter([1.0 - alpha], [1.0, -alpha], sq, axis=-1)
+    elif method == "linear":
+        n_win = round(tau * fs)
+        if n_win < 1:
+            raise ValueError(f"tau = {tau} s is shorter than one sample at {fs} Hz")
+        if n_win > x.shape[-1]:
+            raise ValueError(f"record of {x.shape[-1] / fs:g} s is shorter than tau = {tau} s")
+        csum = np.concatenate([np.zeros(x.shape[:-1] + (1,)), np.cumsum(sq, axis=-1)], axis=-1)
+        ms = (csum[..., n_win:] - csum[..., :-n_win]) / n_win
+    else:
+        raise ValueError(f"method must be 'linear' or 'exponential', got {method!r}")
+    # Differences of a cumulative sum can round to tiny negatives.
+    return np.sqrt(np.maximum(ms, 0.0))
+
+
+def mtvv(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
+         axis: int = -1) -> np.ndarray:
+    """Maximum transient vibration value: maximum of :func:`running_rms` [m/s^2].
+
+    The default is ISO 2631-1 eq. 2 (linear integration, ``tau = 1 s``) over full
+    windows only, so the record must last at least ``tau``. For a stationary sine this
+    equals the RMS when ``tau`` holds whole periods.
+    """
+    return np.max(running_rms(a_w, fs, tau=tau, method=method, axis=axis), axis=-1)
+
+
+def crest_factor(a_w, *, axis: int = -1) -> np.ndarray:
+    """Peak over RMS, ``max |a_w| / rms(a_w)`` (ISO 2631-1 6.2.1) [-]; NaN for a zero record.
+
+    ISO 2631-1 advises the additional methods (MTVV, VDV) above a crest factor of 9.
+    """
+    x = _prepare(a_w, axis)
+    peak = np.max(np.abs(x), axis=-1)
+    r = np.sqrt(np.mean(x * x, axis=-1))
+    return np.divide(peak, r, out=np.full(np.shape(r), np.nan), where=r > 0.0)
+
+
+def psd(signal, fs: float, *, nperseg: int | None = None, overlap: float = 0.5,
+        window: str = "hann", detrend: str | bool = "constant",
+        axis: int = -1) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided Welch power spectral density.
+
+    Parameters
+    ----------
+    signal : array_like
+        Record in any unit ``u`` (m/s^2, m, N, ...), time along ``axis``.
+    fs : float
+        Sample rate [Hz].
+    nperseg : int, optional
+        Segment length [samples]. Default: the power of two nearest ``10 fs`` (about
+        0.1 Hz resolution, enough to resolve a 1-1.5 Hz body mode), reduced to the largest
+        power of two that still gives about 8 averaged segments when the record is short.
+    overlap : float, default 0.5
+        Segment overlap as a fraction of ``nperseg``.
+    window, detrend
+        As in :func:`scipy.signal.welch`; the mean is removed per segment by default.
+
+    Returns
+    -------
+    f : numpy.ndarray
+        Frequencies [Hz].
+    pxx : numpy.ndarray
+        PSD [u^2/Hz], frequency along the last axis; ``sum(pxx) * df`` is the variance.
+    """
+    x = np.moveaxis(np.asarray(signal, dtype=float), axis, -1)
+    fs = _check_fs(fs)
+    n = x.shape[-1]
+    if n < 2:
+        raise ValueError("need at least two samples for a PSD")
+    if nperseg is None:
+        target = 2 ** round(np.log2(10.0 * fs))
+        # 50 % overlap: k segments need (k + 1) nperseg / 2 samples.
+        short = 2 ** int(np.floor(np.log2(max(2 * n / 9, 2))))
+        nperseg = int(min(n, target, max(short, min(n, 256))))
+    if not 0.0 <= overlap < 1.0:
+        raise ValueError(f"overlap must be in [0, 1), got {overlap}")
+    f, pxx = sps.welch(x, fs=fs, window=window, nperseg=nperseg,
+                       noverlap=int(overlap * nperseg), detrend=detrend, axis=-1,
+                       scaling="density")
+    return f, pxx

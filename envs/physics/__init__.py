@@ -1,0 +1,1 @@
+"""Vehicle models: parameters, effects and the mechanical network they are built from."""

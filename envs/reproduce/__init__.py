@@ -1,0 +1,1 @@
+"""Reproductions of the numbers of the source papers (``suspension-gym reproduce``)."""
