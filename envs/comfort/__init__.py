@@ -1,1 +1,90 @@
-"""ISO 2631-1 frequency weightings and ride-comfort / road-holding metrics."""
+"""ISO 2631-1 frequency weightings and ride-comfort / road-holding metrics.
+
+* :mod:`.weighting` - Wk / Wd of ISO 2631-1 Annex A and the seed papers' Wk approximations
+  as analog second-order sections and continuous-time state space,
+* :mod:`.filtering` - digital weighting of sampled records (:func:`weighted`),
+* :mod:`.metrics` - RMS, VDV, running RMS / MTVV, crest factor, Welch PSD,
+* :mod:`.assessment` - Annex C comfort reactions, Annex B VDV zone, :func:`comfort_report`,
+* :mod:`.vehicle` - road-holding index, dynamic tyre-load ratio, suspension travel.
+
+The names below are loaded on first use, so importing the package (as the
+``suspension-gym comfort`` command-line parser does) does not import SciPy.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+_EXPORTS: dict[str, str] = {
+    "WEIGHTINGS": "weighting",
+    "ISO_WEIGHTINGS": "weighting",
+    "IsoWeighting": "weighting",
+    "WeightingStateSpace": "weighting",
+    "analog_response": "weighting",
+    "analog_sections": "weighting",
+    "sections_response": "weighting",
+    "weighting_state_space": "weighting",
+    "digital_sos": "filtering",
+    "oversampling_factor": "filtering",
+    "weighted": "filtering",
+    "rms": "metrics",
+    "vdv": "metrics",
+    "running_rms": "metrics",
+    "mtvv": "metrics",
+    "crest_factor": "metrics",
+    "psd": "metrics",
+    "COMFORT_BANDS": "assessment",
+    "VDV_CAUTION_ZONE": "assessment",
+    "comfort_band": "assessment",
+    "comfort_reactions": "assessment",
+    "comfort_report": "assessment",
+    "vdv_health_zone": "assessment",
+    "TravelStats": "vehicle",
+    "dynamic_tyre_load_ratio": "vehicle",
+    "road_holding_index": "vehicle",
+    "suspension_travel_stats": "vehicle",
+}
+
+__all__ = sorted(_EXPORTS)
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .assessment import (
+        COMFORT_BANDS,
+        VDV_CAUTION_ZONE,
+        comfort_band,
+        comfort_reactions,
+        comfort_report,
+        vdv_health_zone,
+    )
+    from .filtering import digital_sos, oversampling_factor, weighted
+    from .metrics import crest_factor, mtvv, psd, rms, running_rms, vdv
+    from .vehicle import (
+        TravelStats,
+        dynamic_tyre_load_ratio,
+        road_holding_index,
+        suspension_travel_stats,
+    )
+    from .weighting import (
+        ISO_WEIGHTINGS,
+        WEIGHTINGS,
+        IsoWeighting,
+        WeightingStateSpace,
+        analog_response,
+        analog_sections,
+        sections_response,
+        weighting_state_space,
+    )
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

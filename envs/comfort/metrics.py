@@ -146,7 +146,8 @@ def psd(signal, fs: float, *, nperseg: int | None = None, overlap: float = 0.5,
     f : numpy.ndarray
         Frequencies [Hz].
     pxx : numpy.ndarray
-        PSD [u^2/Hz], frequency along the last axis; ``sum(pxx) * df`` is the variance.
+        PSD [u^2/Hz], frequency along the last axis; ``sum(pxx) * df`` approximates the
+        variance of the (detrended) signal.
     """
     x = np.moveaxis(np.asarray(signal, dtype=float), axis, -1)
     fs = _check_fs(fs)

@@ -31,11 +31,19 @@ def check_positive(obj: object, *names: str, allow_zero: bool = False) -> None:
 
 
 def _coerce_floats(obj: object) -> None:
-    # YAML gives ints for round numbers; store floats so equality and hashing are uniform.
+    # YAML gives ints for round numbers and (YAML 1.1) strings for "5e6": store floats so
+    # equality, hashing and validation are uniform.
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)
         if isinstance(value, int) and not isinstance(value, bool):
             object.__setattr__(obj, f.name, float(value))
+        elif isinstance(value, str):
+            try:
+                object.__setattr__(obj, f.name, float(value))
+            except ValueError:
+                raise ValueError(
+                    f"{type(obj).__name__}.{f.name} must be a number, got {value!r}"
+                ) from None
 
 
 @dataclass(frozen=True)

@@ -39,8 +39,9 @@ _GRID_SNAP = 8.0 * np.finfo(np.float64).eps
 class Road(ABC):
     """Road elevation as a function of longitudinal distance.
 
-    Subclasses implement :meth:`elevation`, :meth:`slope` and :attr:`extent`; composition
-    (``+``), shifting, sampling and tyre enveloping come from this base.
+    Subclasses implement :meth:`elevation`, :meth:`slope`, :attr:`extent` and ``length``
+    (``extent[1] - extent[0]`` [m], or the obstacle's own length field); composition (``+``),
+    shifting, sampling and tyre enveloping come from this base.
     """
 
     @abstractmethod
@@ -56,11 +57,10 @@ class Road(ABC):
     def extent(self) -> tuple[float, float]:
         """``(x_start, x_end)`` [m]: the road is constant (flat) outside this interval."""
 
-    @property
-    def length(self) -> float:
-        """Length [m] of the non-flat part, ``extent[1] - extent[0]``."""
-        start, end = self.extent
-        return end - start
+    # Every road has ``length`` [m], the span of its non-flat part. It is only annotated here:
+    # obstacles carry it as a dataclass field, and an inherited property would become that
+    # field's default. Other roads get it from ``_ExtentLength``.
+    length: float
 
     def sample(self, x0: float, dx: float, n: int) -> ProfileRoad:
         """Sample the road on the uniform grid ``x0 + dx * arange(n)``.
@@ -114,8 +114,18 @@ class Road(ABC):
         return NotImplemented
 
 
+class _ExtentLength:
+    """Mixin: ``length`` [m] as the span of ``extent``, for roads without a length field."""
+
+    @property
+    def length(self) -> float:
+        """Length [m] of the non-flat part, ``extent[1] - extent[0]``."""
+        start, end = self.extent  # type: ignore[attr-defined]
+        return end - start
+
+
 @dataclass(frozen=True, eq=False)
-class ProfileRoad(Road):
+class ProfileRoad(_ExtentLength, Road):
     """Uniformly sampled road, linear between grid points.
 
     The canonical representation handed to simulators. A batched environment can stack many
@@ -180,9 +190,12 @@ class ProfileRoad(Road):
 
     def _locate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Segment index, fraction within it, and whether each point is on the grid span."""
-        u = (np.asarray(x, dtype=np.float64) - self.x0) / self.dx
+        x = np.asarray(x, dtype=np.float64)
+        u = (x - self.x0) / self.dx
         ur = np.rint(u)
-        u = np.where(np.abs(u - ur) <= _GRID_SNAP * np.maximum(1.0, np.abs(ur)), ur, u)
+        # Rounding in x - x0 scales with |x| and |x0|, not with the grid index.
+        tol = _GRID_SNAP * (np.abs(x) + abs(self.x0)) / self.dx
+        u = np.where(np.abs(u - ur) <= tol, ur, u)
         inside = (u >= 0.0) & (u < self.n - 1)
         uc = np.clip(u, 0.0, self.n - 1)
         # NaN distances must give NaN elevations, not an invalid integer cast.
@@ -191,8 +204,9 @@ class ProfileRoad(Road):
 
     def elevation(self, x: np.ndarray) -> np.ndarray:
         i, t, _ = self._locate(x)
-        z0 = self.z[i]
-        return z0 + t * (self.z[i + 1] - z0)
+        # This form is exact at both ends of a segment (t = 0 and t = 1), so the grid values
+        # and the flat continuation reproduce z bit for bit.
+        return (1.0 - t) * self.z[i] + t * self.z[i + 1]
 
     def slope(self, x: np.ndarray) -> np.ndarray:
         i, t, inside = self._locate(x)
@@ -212,7 +226,7 @@ class ProfileRoad(Road):
 
 
 @dataclass(frozen=True, eq=False)
-class SumRoad(Road):
+class SumRoad(_ExtentLength, Road):
     """Superposition of roads plus a constant offset.
 
     Parameters
@@ -266,7 +280,7 @@ class SumRoad(Road):
 
 
 @dataclass(frozen=True, eq=False)
-class ShiftedRoad(Road):
+class ShiftedRoad(_ExtentLength, Road):
     """A road moved along and above the track: ``z(x) = road.z(x - distance) + elevation``.
 
     Parameters

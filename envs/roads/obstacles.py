@@ -19,7 +19,7 @@ from numbers import Real
 
 import numpy as np
 
-from .base import Road
+from .base import Road, _ExtentLength
 
 __all__ = [
     "SEED000_SPEED",
@@ -111,7 +111,7 @@ class _Obstacle(Road):
 
 
 @dataclass(frozen=True, eq=True)
-class Step(_Obstacle):
+class Step(_ExtentLength, _Obstacle):
     """Step up (``height > 0``) or down (``height < 0``) with a linear ramp.
 
     ``z = height * (x - position) / ramp`` on the ramp, ``height`` after it. The default
@@ -149,7 +149,7 @@ class Step(_Obstacle):
 
 
 @dataclass(frozen=True, eq=True)
-class CosineDepression(_Obstacle):
+class CosineDepression(_ExtentLength, _Obstacle):
     """Consecutive cosine dips: ``z = depth / 2 * (cos(2π (x - position) / wavelength) - 1)``.
 
     Seed 001, eq 13 with ``ω = 2π V / λ`` (eq 15): depth 0.075 m, wavelength 3 m, two periods

@@ -87,7 +87,7 @@ def simulate(model: VehicleModel, road, speed: float | Callable[[np.ndarray], np
     """
     roads = list(road) if isinstance(road, list | tuple) else [road]
     sim = simulator or Simulator(model, dt, substeps=substeps, weightings=weightings, method=method)
-    n_steps = int(round(duration / sim.dt))
+    n_steps = round(duration / sim.dt)
     S = sim.substeps
     t_fine = np.arange(n_steps * S + 1) * sim.h
     if callable(speed):

@@ -106,7 +106,7 @@ class Simulator:
         self._DT = np.ascontiguousarray(ss.D.T)
         lag = model.effects.actuator_lag
         delay = lag.delay if lag is not None else 0.0
-        self.delay_substeps = int(round(delay / self.h))
+        self.delay_substeps = round(delay / self.h)
         # Command applied at substep j of step k was issued at step k + offset[j].
         self._offsets = np.floor((np.arange(self.substeps) - self.delay_substeps)
                                  / self.substeps).astype(int)

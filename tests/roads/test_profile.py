@@ -38,8 +38,9 @@ def test_grid_points_reproduce_samples_and_segment_slopes(z, dx, x0) -> None:
 
 
 @settings(deadline=None)
-@given(z=elevations, dx=steps, x0=origins, t=st.floats(0.0, 1.0, exclude_max=True))
+@given(z=elevations, dx=steps, x0=origins, t=st.floats(0.0, 1.0 - 1e-9))
 def test_interior_points_are_linear_and_slope_is_exact(z, dx, x0, t) -> None:
+    # t stays clear of 1: points within a few ulps of a grid point snap onto it by design.
     road = ProfileRoad(x0, dx, z)
     i = np.arange(road.n - 1)
     x = x0 + dx * (i + t)

@@ -1,0 +1,31 @@
+# Seed 001 (001_01f27f058d4b0ec3.txt): Ford Ka after conversion to electric (EV).
+# Table 4 (fixed parameters) and Table 5 "Modified vehicle" column. The suspension
+# damper is 2200 N s/m in tension (rebound) and 650 N s/m in compression (Table 4); the
+# linear model uses the symmetric equivalent (2200 + 650) / 2 = 1425 N s/m (the paper's
+# Table 5 note: "an equivalent damping value was adopted"); switch the asymmetry on with
+# the damper_asymmetry effect. Tyre damping is not given (0).
+name: seed001_ev
+model: half_car
+source: "001_01f27f058d4b0ec3.txt, Tables 4-5 (modified vehicle)"
+description: "6-DOF half car with two seats, Ford Ka converted EV"
+parameters:
+  body_mass: 446.25
+  pitch_inertia: 328.29
+  front_unsprung_mass: 11.0
+  rear_unsprung_mass: 11.0
+  front_seat_mass: 85.0
+  rear_seat_mass: 84.0
+  front_spring_stiffness: 15800.0
+  rear_spring_stiffness: 15800.0
+  front_damping: 1425.0
+  rear_damping: 1425.0
+  front_tire_stiffness: 180000.0
+  rear_tire_stiffness: 180000.0
+  front_seat_stiffness: 15000.0
+  rear_seat_stiffness: 15000.0
+  front_seat_damping: 500.0
+  rear_seat_damping: 500.0
+  cg_to_front_axle: 1.2466
+  cg_to_rear_axle: 1.1734
+  front_seat_offset: 0.2651
+  rear_seat_offset: 1.0373
