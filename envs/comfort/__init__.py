@@ -14,7 +14,6 @@ The names below are loaded on first use, so importing the package (as the
 from __future__ import annotations
 
 import importlib
-from typing import TYPE_CHECKING
 
 _EXPORTS: dict[str, str] = {
     "WEIGHTINGS": "weighting",
@@ -47,34 +46,6 @@ _EXPORTS: dict[str, str] = {
 }
 
 __all__ = sorted(_EXPORTS)
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .assessment import (
-        COMFORT_BANDS,
-        VDV_CAUTION_ZONE,
-        comfort_band,
-        comfort_reactions,
-        comfort_report,
-        vdv_health_zone,
-    )
-    from .filtering import digital_sos, oversampling_factor, weighted
-    from .metrics import crest_factor, mtvv, psd, rms, running_rms, vdv
-    from .vehicle import (
-        TravelStats,
-        dynamic_tyre_load_ratio,
-        road_holding_index,
-        suspension_travel_stats,
-    )
-    from .weighting import (
-        ISO_WEIGHTINGS,
-        WEIGHTINGS,
-        IsoWeighting,
-        WeightingStateSpace,
-        analog_response,
-        analog_sections,
-        sections_response,
-        weighting_state_space,
-    )
 
 
 def __getattr__(name: str):

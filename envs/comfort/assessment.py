@@ -75,7 +75,13 @@ def comfort_reactions(a_w_rms: float) -> tuple[str, ...]:
 
 
 def comfort_band(a_w_rms: float) -> str:
-    """:func:`comfort_reactions` joined with ``" / "``, e.g. ``"fairly uncomfortable / uncomfortable"``."""
+    """:func:`comfort_reactions` joined with ``" / "``.
+
+    Examples
+    --------
+    >>> comfort_band(0.9)
+    'fairly uncomfortable / uncomfortable'
+    """
     return " / ".join(comfort_reactions(a_w_rms))
 
 
@@ -97,7 +103,10 @@ def vdv_health_zone(vdv_value: float) -> str:
 def _per_element(values: np.ndarray, fn):
     if values.ndim == 0:
         return fn(float(values))
-    return np.array([fn(float(v)) for v in values.ravel()], dtype=object).reshape(values.shape)
+    out = np.empty(values.shape, dtype=object)
+    for index, v in np.ndenumerate(values):
+        out[index] = fn(float(v))
+    return out
 
 
 def _ratio(num: np.ndarray, den: np.ndarray) -> np.ndarray:

@@ -44,7 +44,7 @@ _INTERP_KAISER_BETA = 8.0
 
 
 def _bilinear_quadratic(c2: float, c1: float, c0: float, k: float) -> np.ndarray:
-    """``c2 s^2 + c1 s + c0`` with ``s = k (1 - q)/(1 + q)``, times ``(1 + q)^2``, in ``q = z^-1``."""
+    """``(c2 s^2 + c1 s + c0) (1 + q)^2`` at ``s = k (1 - q)/(1 + q)``, in powers of ``q = 1/z``."""
     k2 = k * k
     return np.array([c2 * k2 + c1 * k + c0, 2.0 * (c0 - c2 * k2), c2 * k2 - c1 * k + c0])
 

@@ -29,6 +29,17 @@ def _check_fs(fs: float) -> float:
     return fs
 
 
+def _peak_and_normalised(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``max |x|`` and ``x / max |x|`` (zero where the record is all zero).
+
+    Powers of the normalised record neither underflow (``x^4`` of 1e-80 is 0) nor overflow,
+    so RMS, VDV and crest factor stay exact ratios of each other for any scale.
+    """
+    peak = np.max(np.abs(x), axis=-1, keepdims=True)
+    unit = np.divide(x, peak, out=np.zeros_like(x), where=peak > 0.0)
+    return peak[..., 0], unit
+
+
 def rms(a_w, *, axis: int = -1) -> np.ndarray:
     """Root-mean-square value (ISO 2631-1 eq. 1) [m/s^2].
 
@@ -39,8 +50,8 @@ def rms(a_w, *, axis: int = -1) -> np.ndarray:
     >>> round(float(rms(2.0 * np.sin(2 * np.pi * t))), 6)  # A / sqrt(2)
     1.414214
     """
-    x = _prepare(a_w, axis)
-    return np.sqrt(np.mean(x * x, axis=-1))
+    peak, unit = _peak_and_normalised(_prepare(a_w, axis))
+    return peak * np.sqrt(np.mean(unit * unit, axis=-1))
 
 
 def vdv(a_w, fs: float, *, axis: int = -1) -> np.ndarray:
@@ -49,8 +60,8 @@ def vdv(a_w, fs: float, *, axis: int = -1) -> np.ndarray:
     For a sine of amplitude ``A`` over whole periods, ``VDV = A (3 T / 8)^(1/4)``. Doses of
     consecutive records combine as ``(sum VDV_i^4)^(1/4)``.
     """
-    x = _prepare(a_w, axis)
-    return (np.sum(x ** 4, axis=-1) / _check_fs(fs)) ** 0.25
+    peak, unit = _peak_and_normalised(_prepare(a_w, axis))
+    return peak * (np.sum(unit ** 4, axis=-1) / _check_fs(fs)) ** 0.25
 
 
 def running_rms(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
@@ -77,7 +88,7 @@ def running_rms(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
     ValueError
         If the linear window is longer than the record or shorter than one sample.
     """
-    x = _prepare(a_w, axis)
+    peak, x = _peak_and_normalised(_prepare(a_w, axis))
     fs = _check_fs(fs)
     if not (np.isfinite(tau) and tau > 0.0):
         raise ValueError(f"tau must be positive, got {tau}")
@@ -91,12 +102,12 @@ def running_rms(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
             raise ValueError(f"tau = {tau} s is shorter than one sample at {fs} Hz")
         if n_win > x.shape[-1]:
             raise ValueError(f"record of {x.shape[-1] / fs:g} s is shorter than tau = {tau} s")
-        csum = np.concatenate([np.zeros(x.shape[:-1] + (1,)), np.cumsum(sq, axis=-1)], axis=-1)
+        csum = np.concatenate([np.zeros((*x.shape[:-1], 1)), np.cumsum(sq, axis=-1)], axis=-1)
         ms = (csum[..., n_win:] - csum[..., :-n_win]) / n_win
     else:
         raise ValueError(f"method must be 'linear' or 'exponential', got {method!r}")
     # Differences of a cumulative sum can round to tiny negatives.
-    return np.sqrt(np.maximum(ms, 0.0))
+    return peak[..., None] * np.sqrt(np.maximum(ms, 0.0))
 
 
 def mtvv(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
@@ -115,10 +126,9 @@ def crest_factor(a_w, *, axis: int = -1) -> np.ndarray:
 
     ISO 2631-1 advises the additional methods (MTVV, VDV) above a crest factor of 9.
     """
-    x = _prepare(a_w, axis)
-    peak = np.max(np.abs(x), axis=-1)
-    r = np.sqrt(np.mean(x * x, axis=-1))
-    return np.divide(peak, r, out=np.full(np.shape(r), np.nan), where=r > 0.0)
+    peak, unit = _peak_and_normalised(_prepare(a_w, axis))
+    r = np.sqrt(np.mean(unit * unit, axis=-1))
+    return np.divide(1.0, r, out=np.full(np.shape(r), np.nan), where=peak > 0.0)
 
 
 def psd(signal, fs: float, *, nperseg: int | None = None, overlap: float = 0.5,

@@ -25,14 +25,15 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from numbers import Real
 
 import numpy as np
 
 __all__ = ["ProfileRoad", "Road", "ShiftedRoad", "SumRoad", "stack_profiles"]
 
-# Relative snap tolerance so that x computed as x0 + i*dx lands exactly on grid point i; without
-# it rounding can put it 1 ulp before the point and return the previous segment's slope. A few
-# ulps only, so off-grid points keep full accuracy even on million-point grids.
+# Snap tolerance, in ulps of |x| + |x0|, so that x computed as x0 + i*dx lands exactly on grid
+# point i; without it rounding can put it 1 ulp before the point and return the previous
+# segment's slope. A few ulps only, so off-grid points keep full accuracy on any grid.
 _GRID_SNAP = 8.0 * np.finfo(np.float64).eps
 
 
@@ -103,13 +104,13 @@ class Road(ABC):
     def __add__(self, other: object) -> Road:
         if isinstance(other, Road):
             return SumRoad((self, other))
-        if isinstance(other, int | float) and not isinstance(other, bool):
+        if isinstance(other, Real) and not isinstance(other, bool):
             return SumRoad((self,), offset=float(other))
         return NotImplemented
 
     def __radd__(self, other: object) -> Road:
         # sum(roads) starts from the integer 0.
-        if isinstance(other, int | float) and not isinstance(other, bool):
+        if isinstance(other, Real) and not isinstance(other, bool):
             return SumRoad((self,), offset=float(other))
         return NotImplemented
 

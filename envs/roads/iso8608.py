@@ -148,7 +148,7 @@ def iso8608_road(
         raise ValueError(
             f"n_max={n_max} cycles/m is not below the Nyquist frequency {0.5 / dx} of dx={dx} m"
         )
-    n_pts = round(length / dx) + 1
+    n_pts = max(2, round(length / dx) + 1)
     n_fft = scipy.fft.next_fast_len(n_pts, real=True)
     dn = 1.0 / (n_fft * dx)
     k = np.arange(n_fft // 2 + 1)
@@ -247,7 +247,7 @@ def shaping_filter_road(
     dx = _check_positive("dx", dx)
     lambda0 = _check_positive("lambda0", lambda0)
     rng = _check_rng(rng)
-    n_pts = round(length / dx) + 1
+    n_pts = max(2, round(length / dx) + 1)
     dt = dx / speed
     alpha = 2.0 * np.pi * speed / lambda0  # 2π f0 [1/s]
     gain_sq = 4.0 * np.pi**2 * gr * speed  # (2π sqrt(Gr V))^2 [m^2/s]

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from numbers import Real
+from numbers import Integral, Real
 
 import numpy as np
 
@@ -47,6 +47,10 @@ SEED000_SPEED = 12.0 / 3.6
 
 def _is_real(value: object) -> bool:
     return isinstance(value, Real) and not isinstance(value, bool)
+
+
+def _is_integer(value: object) -> bool:
+    return isinstance(value, Integral) and not isinstance(value, bool)
 
 
 def _positive(owner: object, name: str) -> None:
@@ -95,13 +99,15 @@ class _Obstacle(Road):
         return (self.position, self.position + self._span)
 
     def _eval(self, x: np.ndarray, inner, after: float) -> np.ndarray:
-        u = np.asarray(x, dtype=np.float64) - self.position
+        x = np.asarray(x, dtype=np.float64)
         span = self._span
-        inside = (u >= 0.0) & (u < span)
-        # Clip so the shape is only ever evaluated on its own interval.
-        values = inner(np.clip(np.nan_to_num(u), 0.0, span))
-        out = np.where(inside, values, np.where(u >= span, after, 0.0))
-        return np.where(np.isnan(u), np.nan, out)
+        start, end = self.extent
+        # Compare x itself with the extent: x - position can round to just below span at
+        # x == end and leave a residue of a few ulps where the road must be flat.
+        inside = (x >= start) & (x < end)
+        values = inner(np.clip(np.nan_to_num(x - start), 0.0, span))
+        out = np.where(inside, values, np.where(x >= end, after, 0.0))
+        return np.where(np.isnan(x), np.nan, out)
 
     def elevation(self, x: np.ndarray) -> np.ndarray:
         return self._eval(x, self._shape, self._after)
@@ -171,7 +177,7 @@ class CosineDepression(_ExtentLength, _Obstacle):
         _positive(self, "depth")
         _positive(self, "wavelength")
         _finite(self, "position")
-        if not (isinstance(self.periods, int) and self.periods >= 1):
+        if not (_is_integer(self.periods) and self.periods >= 1):
             raise ValueError(
                 f"CosineDepression.periods must be an integer >= 1, got {self.periods!r}"
             )

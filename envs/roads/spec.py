@@ -173,7 +173,8 @@ def road_from_spec(
     if not parts and "length" in spec:
         # A bare length is a flat base road, so the scenario still has a finite extent.
         dx = spec.get("dx", 0.05)
-        parts.append(ProfileRoad(x0=0.0, dx=dx, z=np.zeros(round(spec["length"] / dx) + 1)))
+        n = max(2, round(spec["length"] / dx) + 1)
+        parts.append(ProfileRoad(x0=0.0, dx=dx, z=np.zeros(n)))
     items = spec.get("obstacles", [])
     if isinstance(items, str | bytes) or not isinstance(items, list | tuple):
         raise ValueError("road spec 'obstacles' must be a list of mappings")

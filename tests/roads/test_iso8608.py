@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import doctest
+import itertools
 
 import numpy as np
 import pytest
@@ -30,7 +31,7 @@ def _welch_mean(profiles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _band_ratios(n: np.ndarray, psd: np.ndarray, analytic) -> list[float]:
     ratios = []
-    for lo, hi in zip(OCTAVES[:-1], OCTAVES[1:]):
+    for lo, hi in itertools.pairwise(OCTAVES):
         band = (n >= lo) & (n < hi)
         fine = np.linspace(lo, hi, 2001)
         ratios.append(psd[band].mean() / np.trapezoid(analytic(fine), fine) * (hi - lo))
