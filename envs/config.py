@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import tempfile
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -24,6 +23,7 @@ from typing import Any
 
 import yaml
 
+from .io import write_text_atomic
 from .physics.effects import Effects
 from .physics.models import build_model
 from .physics.network import VehicleModel
@@ -160,18 +160,7 @@ def load_vehicle(spec: str | os.PathLike | Vehicle | Any) -> Vehicle:
 
 def write_yaml_atomic(path: str | os.PathLike, data: Any) -> Path:
     """Dump ``data`` as YAML to ``path`` via a temp file in the same directory + rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            yaml.safe_dump(data, fh, sort_keys=False)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    return write_text_atomic(path, yaml.safe_dump(data, sort_keys=False))
 
 
 def _plain(obj: Any) -> Any:

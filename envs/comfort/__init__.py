@@ -5,7 +5,9 @@
 * :mod:`.filtering` - digital weighting of sampled records (:func:`weighted`),
 * :mod:`.metrics` - RMS, VDV, running RMS / MTVV, crest factor, Welch PSD,
 * :mod:`.assessment` - Annex C comfort reactions, Annex B VDV zone, :func:`comfort_report`,
-* :mod:`.vehicle` - road-holding index, dynamic tyre-load ratio, suspension travel.
+* :mod:`.vehicle` - road-holding index, dynamic tyre-load ratio, suspension travel,
+* :mod:`.records` - CSV acceleration records (:func:`read_acceleration_csv`), used by
+  :mod:`.cli` (``suspension-gym comfort``).
 
 The names below are loaded on first use, so importing the package (as the
 ``suspension-gym comfort`` command-line parser does) does not import SciPy.
@@ -39,6 +41,8 @@ _EXPORTS: dict[str, str] = {
     "comfort_reactions": "assessment",
     "comfort_report": "assessment",
     "vdv_health_zone": "assessment",
+    "AccelerationRecord": "records",
+    "read_acceleration_csv": "records",
     "TravelStats": "vehicle",
     "dynamic_tyre_load_ratio": "vehicle",
     "road_holding_index": "vehicle",

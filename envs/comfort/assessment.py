@@ -30,10 +30,10 @@ CREST_FACTOR_LIMIT = 9.0
 """ISO 2631-1 6.2.1: above this the basic (RMS) method may underestimate the effects."""
 
 MTVV_RATIO_LIMIT = 1.5
-"""ISO 2631-1 6.3.3 eq. 9: MTVV / a_w above this calls for the additional methods."""
+"""ISO 2631-1 6.3.3: MTVV / a_w above this calls for the additional methods."""
 
 VDV_RATIO_LIMIT = 1.75
-"""ISO 2631-1 6.3.3 eq. 10: VDV / (a_w T^(1/4)) above this calls for the additional methods."""
+"""ISO 2631-1 6.3.3: VDV / (a_w T^(1/4)) above this calls for the additional methods."""
 
 
 def _magnitude(value, what: str) -> float:

@@ -82,8 +82,8 @@ def digital_sos(weighting: str, fs: float, *, band_hz: float | None = None) -> n
     -------
     numpy.ndarray
         ``(n_sections, 6)`` array for :func:`scipy.signal.sosfilt`. Its relative error
-        against the analog weighting is about ``3 (f/fs)^2`` (0.5 % at 80 Hz needs
-        ``fs >= 2 kHz``); use :func:`weighted` for records sampled slower than that.
+        against the analog weighting is about ``3 (f/fs)^2`` (0.5 % at 80 Hz for
+        ``fs = 2 kHz``); :func:`weighted` oversamples records sampled slower than 3.2 kHz.
     """
     fs = _check_fs(fs)
     band = 0.4 * fs if band_hz is None else min(float(band_hz), 0.4 * fs)
@@ -124,7 +124,8 @@ def weighted(signal, fs: float, weighting: str = "Wk", *, axis: int = -1,
 
     The filter starts at rest (the record is taken as zero before its first sample), so
     remove any static offset such as gravity first: the 0.4 Hz high-pass needs several
-    seconds to forget a step.
+    seconds to forget a step. The oversampled record is held in memory (13 times the
+    input for records sampled at up to 250 Hz).
 
     Parameters
     ----------
@@ -138,8 +139,8 @@ def weighted(signal, fs: float, weighting: str = "Wk", *, axis: int = -1,
         Time axis.
     band_hz : float, optional
         Band [Hz] in which the weighting must be accurate (0.5 % below 100 Hz, 1 % above);
-        default
-        ``min(0.8 fs/2, 100 Hz)``. Larger values (up to ``0.4 fs``) raise the internal rate.
+        default ``min(0.8 fs/2, 100 Hz)``. Larger values (up to ``0.4 fs``) raise the
+        internal rate.
     oversample : int, optional
         Internal rate multiple, overriding the one :func:`oversampling_factor` derives from
         ``band_hz``. ``1`` filters at ``fs`` directly (see :func:`digital_sos`).

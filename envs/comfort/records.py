@@ -15,9 +15,10 @@ import numpy as np
 UNIFORM_TOLERANCE = 0.01
 """Largest step deviation from the mean step, as a fraction of it, still read as uniform.
 
-Generous because CSV writers round the time column (at 300 Hz with 4 decimals the printed
-steps differ by 1.5 %); for uniform records the mean step gives the rate, which rounding
-does not bias."""
+The deviation allowed is also never below the resolution of the printed time values
+(``1e-4`` s for ``0.0033``; at most a quarter of the step): a 300 Hz log printed with 4
+decimals has steps of 0.0033 and 0.0034 s, and is uniform. For uniform records the mean
+step gives the rate, which such rounding does not bias."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,6 +71,17 @@ def _parse(path: str, name: str, row: int, line: int, text: str) -> float:
     if not np.isfinite(value):
         raise ValueError(f"{where}: value is infinite")
     return value
+
+
+def _resolution(texts: list[str]) -> float:
+    """Finest decimal place written in ``texts`` [s] (0 if any uses an exponent)."""
+    decimals = 0
+    for text in texts:
+        if "e" in text.lower():
+            return 0.0
+        if "." in text:
+            decimals = max(decimals, len(text) - text.index(".") - 1)
+    return 10.0 ** -decimals
 
 
 def _select(path: str, header: list[str], time_index: int, columns) -> list[int]:
@@ -136,12 +148,13 @@ def read_acceleration_csv(path, columns=None, *, min_duration: float = 1.0
             raise ValueError(f"{path}: column name {name!r} appears twice in the header")
     time_index = lowered.index("time")
     chosen = _select(path, header, time_index, columns)
-    times, lines, values = [], [], [[] for _ in chosen]
+    times, time_texts, lines, values = [], [], [], [[] for _ in chosen]
     for row, (line, cells) in enumerate(rows, start=1):
         if len(cells) != len(header):
             raise ValueError(f"{path}: row {row} (line {line}) has {len(cells)} fields, "
                              f"the header has {len(header)}")
         times.append(_parse(path, header[time_index], row, line, cells[time_index]))
+        time_texts.append(cells[time_index])
         lines.append(line)
         for out, i in zip(values, chosen):
             out.append(_parse(path, header[i], row, line, cells[i]))
@@ -157,7 +170,10 @@ def read_acceleration_csv(path, columns=None, *, min_duration: float = 1.0
     data = {header[i]: np.array(v) for i, v in zip(chosen, values)}
     mean_step = (t[-1] - t[0]) / (t.size - 1)
     resampled_from = None
-    if np.max(np.abs(dt - mean_step)) > UNIFORM_TOLERANCE * mean_step:
+    # Rounding allowance capped at a quarter step: coarser printing cannot tell jitter apart.
+    tolerance = max(UNIFORM_TOLERANCE * mean_step,
+                    min(1.001 * _resolution(time_texts), 0.25 * mean_step))
+    if np.max(np.abs(dt - mean_step)) > tolerance:
         step = float(np.median(dt))
         grid = t[0] + step * np.arange(int(np.floor((t[-1] - t[0]) / step + 1e-9)) + 1)
         data = {name: np.interp(grid, t, v) for name, v in data.items()}

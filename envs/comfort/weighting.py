@@ -60,7 +60,7 @@ class IsoWeighting:
 
 
 ISO_WEIGHTINGS: dict[str, IsoWeighting] = {
-    # ISO 2631-1:1997 Table A.2.
+    # ISO 2631-1:1997 Annex A, parameters of the principal weightings.
     "Wk": IsoWeighting(0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91),
     "Wd": IsoWeighting(0.4, 100.0, 2.0, 2.0, 0.63),
 }

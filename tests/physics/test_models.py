@@ -38,7 +38,8 @@ def test_half_car_matrices_match_seed001_expressions():
     """K and C from the paper's K11..K66 / C11..C66 (seed 001, eqs 4-5), written out here."""
     p = load_vehicle("seed001_ice").params
     a, b, c, d = p.cg_to_front_axle, p.cg_to_rear_axle, p.front_seat_offset, p.rear_seat_offset
-    kfs, krs, kf, kr = p.front_spring_stiffness, p.rear_spring_stiffness, p.front_seat_stiffness, p.rear_seat_stiffness
+    kfs, krs = p.front_spring_stiffness, p.rear_spring_stiffness
+    kf, kr = p.front_seat_stiffness, p.rear_seat_stiffness
     ktf, ktr = p.front_tire_stiffness, p.rear_tire_stiffness
     K = np.array([
         [kfs + krs + kf + kr, -kf * c - kr * d + kfs * a - krs * b, -kfs, -krs, -kf, -kr],
@@ -123,7 +124,8 @@ def test_stiff_mounts_converge_to_rigid_quarter_car():
 
 
 def test_seed003_rigid_wheel_hop_drops_with_motor_mass():
-    base = load_vehicle("seed003_in_wheel_s400").params.replace(lower_mount=None, upper_mount=None, damping=0.0)
+    base = load_vehicle("seed003_in_wheel_s400").params
+    base = base.replace(lower_mount=None, upper_mount=None, damping=0.0)
     f_u = []
     for m2 in (17.6, 23.0, 34.8, 40.0):
         f_u.append(modal_analysis(in_wheel_quarter_car(base.replace(motor_mass=m2))).undamped_frequencies[1])

@@ -79,7 +79,8 @@ def test_every_shipped_vehicle_loads_builds_and_cites_its_source():
 
 
 def test_vehicle_yaml_round_trip_and_unknown_keys(tmp_path):
-    v = load_vehicle("seed003_in_wheel_s400").with_effects({"bump_stop": {"clearance": 0.06, "stiffness": 2e5}})
+    stops = {"bump_stop": {"clearance": 0.06, "stiffness": 2e5}}
+    v = load_vehicle("seed003_in_wheel_s400").with_effects(stops)
     path = v.save(tmp_path / "veh.yaml")
     back = load_vehicle(path)
     assert back.params == v.params and back.effects == v.effects

@@ -37,10 +37,10 @@ def _reference(model, xg, z, speed, t_out, u=None):
     ys = [model.outputs(x[None], np.zeros((1, 1)), np.zeros((1, 1)))[0]]
     seg_t = dx / speed
     for k in range(len(t_out) - 1):
-        i = int(round(t_out[k] / seg_t))
+        i = round(t_out[k] / seg_t)
         slope = (z[i + 1] - z[i]) / seg_t
 
-        def f(t, xx, i=i, slope=slope):
+        def f(t, xx, i=i, slope=slope, k=k):
             r = np.array([[z[i] + slope * (t - i * seg_t)]])
             return model.rhs(xx[None], r, np.array([[slope]]), None if u is None else u[k][None])[0]
 
