@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 ITEM_KEYS = ("id", "paper", "quantity", "unit", "paper_value", "ours", "rel_diff", "note")
 """Keys of every JSON item, in output order."""
@@ -95,3 +96,15 @@ def check_unique(items: list[Item]) -> None:
         if item.id in seen:
             raise ValueError(f"duplicate reproduction id {item.id!r}")
         seen.add(item.id)
+
+
+@dataclass
+class SeedResult:
+    """What one seed's reproduction returns: its table rows and the curves for its figures."""
+
+    seed: str
+    """``"seed000"`` ... ``"seed003"``."""
+    items: list[Item]
+    """Rows of the reproduction table."""
+    data: dict[str, Any] = field(default_factory=dict)
+    """Arrays the figures are drawn from (see :mod:`.figures`)."""

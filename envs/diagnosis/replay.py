@@ -1,0 +1,245 @@
+"""Replay of measured logs through the core :class:`~suspension_gym.envs.sim.simulator.Simulator`.
+
+The logged road is an input sampled at the log rate: each control step of the simulator spans
+one log interval and gets the road linearly interpolated at its substep points; the force
+column is the command held over the interval (scaled by an actuator ``gain``). Every replay
+starts at rest in static equilibrium over the first road sample.
+
+Two ways to run, same model and same simulator:
+
+* **sequential** - one pass over the whole log (all logs of one sample rate batched). Linear
+  models use the simulator's exact lifted map (its documented ``_PhiT``/``_RT``/``_UT``
+  matrices) with the input terms formed for all steps at once, which is exact and ~10x faster
+  than calling ``step`` per sample; models with actuator delay or limits call ``step``.
+* **segmented** - for nonlinear models (RK4). The log is cut into short segments that run as
+  one batch; each segment starts ``warmup`` seconds early from the state of the model's linear
+  part (nonlinear effects removed, replayed sequentially and cached), so the difference of the
+  two decays before the kept part begins. A 40 s log then costs one 2.5 s simulation instead
+  of a 40 s one. The tests bound its deviation from the sequential replay.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config import Vehicle
+from ..physics.effects import Effects
+from ..sim.simulator import Simulator
+from .logs import MeasuredLog
+
+NONLINEAR_EFFECTS = ("damper_asymmetry", "coulomb_friction", "bump_stop", "tire_liftoff", "tire_contact",
+                     "actuator_limits")
+"""Effects removed to form a model's linear part (they leave the state layout unchanged)."""
+RK4_MAX_STEP = 2.5e-3
+"""Longest RK4 step of a replay [s]; the road is linear inside a log interval anyway."""
+RK4_STEP_FACTOR = 4.0
+"""Replay RK4 step over the core's default one (its ``h |lambda|max <= 0.25`` becomes 1.0)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Replay:
+    """Model outputs at every log sample: ``outputs[i]`` is (T_i, n_outputs) for log ``i``."""
+
+    names: tuple[str, ...]
+    """Model output names (columns of each array)."""
+    outputs: list[np.ndarray]
+
+    def channel(self, log_index: int, name: str) -> np.ndarray:
+        """One output of one log, (T,)."""
+        return self.outputs[log_index][:, self.names.index(name)]
+
+
+def linear_part(vehicle: Vehicle) -> Vehicle:
+    """The vehicle without its nonlinear effects (same states, so states carry over)."""
+    return vehicle.replace(effects=vehicle.effects.replace(**{n: None for n in NONLINEAR_EFFECTS}))
+
+
+def rk4_substeps(vehicle: Vehicle, dt: float) -> int:
+    """RK4 substeps per log interval for a nonlinear vehicle: ``RK4_STEP_FACTOR`` x the core step.
+
+    A fit should call this once with its stiffest parameters and keep the result, so the
+    integration error does not jump between evaluations of the objective.
+    """
+    core = Simulator(vehicle.build(), dt, method="rk4")
+    h = min(RK4_MAX_STEP, RK4_STEP_FACTOR * core.h)
+    return max(1, math.ceil(dt / h - 1e-9))
+
+
+def _key(vehicle: Vehicle, gain: float) -> str:
+    return repr((vehicle.model, vehicle.params, vehicle.effects.to_mapping(), float(gain)))
+
+
+class Replayer:
+    """Replays a fixed set of logs for any variant of their vehicle.
+
+    Parameters
+    ----------
+    logs:
+        Validated logs; logs with the same sample period are simulated as one batch.
+    segment, warmup:
+        Kept length and lead-in of the segments of a segmented replay [s].
+    """
+
+    def __init__(self, logs: list[MeasuredLog], segment: float = 1.0, warmup: float = 1.5) -> None:
+        if not logs:
+            raise ValueError("no logs to replay")
+        self.logs = list(logs)
+        self.segment = float(segment)
+        self.warmup = float(warmup)
+        groups: dict[float, list[int]] = {}
+        for i, log in enumerate(self.logs):
+            dt = next((d for d in groups if math.isclose(d, log.dt, rel_tol=1e-9)), log.dt)
+            groups.setdefault(dt, []).append(i)
+        self._groups = [(dt, idx) for dt, idx in groups.items()]
+        self._linear_cache: dict[str, Replay] = {}
+        self._state_cache: dict[str, list[np.ndarray]] = {}
+
+    # --- public ----------------------------------------------------------------------
+    def run(self, vehicle: Vehicle, gain: float = 1.0, mode: str = "auto",
+            substeps: int | None = None) -> Replay:
+        """Replay every log with ``vehicle`` (and actuator ``gain``).
+
+        ``mode``: ``"auto"`` (sequential if linear, else segmented), ``"sequential"`` or
+        ``"segmented"``. ``substeps`` fixes the RK4 substeps (default :func:`rk4_substeps`).
+        """
+        if mode not in ("auto", "sequential", "segmented"):
+            raise ValueError(f"mode must be 'auto', 'sequential' or 'segmented', got {mode!r}")
+        model = vehicle.build()
+        if model.is_linear:
+            return self._linear(vehicle, gain)[0]
+        if substeps is None:
+            substeps = rk4_substeps(vehicle, self._groups[0][0])
+        outputs: list[np.ndarray | None] = [None] * len(self.logs)
+        for dt, idx in self._groups:
+            sim = Simulator(model, dt, substeps=substeps, method="rk4")
+            if mode == "sequential":
+                ys = self._sequential_step(sim, idx, gain)
+            else:
+                ys = self._segmented(sim, vehicle, gain, idx)
+            for i, y in zip(idx, ys):
+                outputs[i] = y
+        return Replay(tuple(model.output_names), outputs)
+
+    # --- linear models ---------------------------------------------------------------
+    def _linear(self, vehicle: Vehicle, gain: float) -> tuple[Replay, list[np.ndarray]]:
+        key = _key(vehicle, gain)
+        if key in self._linear_cache:
+            return self._linear_cache[key], self._state_cache[key]
+        model = vehicle.build()
+        outputs: list[np.ndarray | None] = [None] * len(self.logs)
+        states: list[np.ndarray | None] = [None] * len(self.logs)
+        lag = model.effects.actuator_lag
+        needs_step = (lag is not None and lag.delay > 0) or model.effects.actuator_limits is not None
+        for dt, idx in self._groups:
+            if needs_step:
+                # The delay is realised per substep: keep the core's default substeps.
+                sim = Simulator(model, dt, method="exact")
+                ys, xs = self._sequential_step(sim, idx, gain, keep_states=True)
+            else:
+                sim = Simulator(model, dt, substeps=1, method="exact")
+                ys, xs = self._sequential_exact(sim, idx, gain)
+            for i, y, x in zip(idx, ys, xs):
+                outputs[i], states[i] = y, x
+        replay = Replay(tuple(model.output_names), outputs)
+        if len(self._linear_cache) > 64:
+            self._linear_cache.clear()
+            self._state_cache.clear()
+        self._linear_cache[key], self._state_cache[key] = replay, states
+        return replay, states
+
+    def _batch(self, idx: list[int], gain: float) -> tuple[np.ndarray, np.ndarray, list[int]]:
+        """Road (B, T, n_road) and force (B, T, n_act) padded to the longest log."""
+        lengths = [self.logs[i].n_samples for i in idx]
+        t_max = max(lengths)
+        nr, na = self.logs[idx[0]].road.shape[1], self.logs[idx[0]].force.shape[1]
+        road = np.empty((len(idx), t_max, nr))
+        force = np.zeros((len(idx), t_max, na))
+        for b, i in enumerate(idx):
+            n = lengths[b]
+            road[b, :n] = self.logs[i].road
+            road[b, n:] = self.logs[i].road[-1]
+            force[b, :n] = gain * self.logs[i].force
+        return road, force, lengths
+
+    def _sequential_exact(self, sim: Simulator, idx: list[int], gain: float):
+        road, force, lengths = self._batch(idx, gain)
+        n, t_max, nr = road.shape
+        state = sim.equilibrium_state(road[:, 0])
+        # One control step per log interval with substeps=1: the lifted input of step k is
+        # [road_k, road_k+1] and the held command u_k (see Simulator.step, exact branch).
+        pairs = np.concatenate([road[:, :-1], road[:, 1:]], axis=2)
+        drive = pairs @ sim._RT + force[:, :-1] @ sim._UT
+        x = np.empty((n, t_max, sim.n_states))
+        x[:, 0] = state.x
+        phi_t = sim._PhiT
+        for k in range(t_max - 1):
+            x[:, k + 1] = x[:, k] @ phi_t + drive[:, k]
+        rate = np.zeros_like(road)
+        rate[:, 1:] = (road[:, 1:] - road[:, :-1]) / sim.h
+        applied = np.zeros_like(force)
+        applied[:, 1:] = force[:, :-1]
+        y = x @ sim._CT + np.concatenate([road, rate, applied], axis=2) @ sim._DT
+        return [y[b, :lengths[b]] for b in range(n)], [x[b, :lengths[b]] for b in range(n)]
+
+    def _sequential_step(self, sim: Simulator, idx: list[int], gain: float, keep_states: bool = False):
+        road, force, lengths = self._batch(idx, gain)
+        n, t_max, nr = road.shape
+        frac = np.arange(sim.substeps + 1) / sim.substeps
+        state = sim.equilibrium_state(road[:, 0])
+        y = np.empty((n, t_max, len(sim.output_names)))
+        y[:, 0] = sim.outputs(state.x, road[:, 0], np.zeros((n, nr)), np.zeros((n, force.shape[2])))
+        x = np.empty((n, t_max, sim.n_states)) if keep_states else None
+        if keep_states:
+            x[:, 0] = state.x
+        for k in range(t_max - 1):
+            seg = road[:, k, None] + frac[None, :, None] * (road[:, k + 1] - road[:, k])[:, None]
+            y[:, k + 1] = sim.step(state, seg, force[:, k])
+            if keep_states:
+                x[:, k + 1] = state.x
+        ys = [y[b, :lengths[b]] for b in range(n)]
+        return (ys, [x[b, :lengths[b]] for b in range(n)]) if keep_states else ys
+
+    # --- nonlinear models ------------------------------------------------------------
+    def _segmented(self, sim: Simulator, vehicle: Vehicle, gain: float, idx: list[int]) -> list[np.ndarray]:
+        _, ref_states = self._linear(linear_part(vehicle), gain)
+        dt = sim.dt
+        keep, lead = max(1, round(self.segment / dt)), max(0, round(self.warmup / dt))
+        segs = []  # (log index, start step, first kept step, end step)
+        for i in idx:
+            steps = self.logs[i].n_samples - 1
+            for a in range(0, steps, keep):
+                segs.append((i, max(0, a - lead), a, min(a + keep, steps)))
+        n_seg = len(segs)
+        n_max = max(b - s for _, s, _, b in segs)
+        nr, na = self.logs[idx[0]].road.shape[1], self.logs[idx[0]].force.shape[1]
+        r0 = np.empty((n_seg, n_max + 1, nr))
+        u = np.zeros((n_seg, n_max, na))
+        x0 = np.empty((n_seg, sim.n_states))
+        for j, (i, s, _, b) in enumerate(segs):
+            log = self.logs[i]
+            g = np.minimum(s + np.arange(n_max + 1), log.n_samples - 1)
+            r0[j] = log.road[g]
+            u[j] = gain * log.force[g[:-1]]
+            x0[j] = ref_states[i][s]
+        state = sim.initial_state(n_seg, x0)
+        frac = np.arange(sim.substeps + 1) / sim.substeps
+        y = np.empty((n_seg, n_max + 1, len(sim.output_names)))
+        y[:, 0] = sim.outputs(state.x, r0[:, 0], np.zeros((n_seg, nr)), np.zeros((n_seg, na)))
+        for k in range(n_max):
+            seg = r0[:, k, None] + frac[None, :, None] * (r0[:, k + 1] - r0[:, k])[:, None]
+            y[:, k + 1] = sim.step(state, seg, u[:, k])
+        out = {i: np.empty((self.logs[i].n_samples, y.shape[2])) for i in idx}
+        for j, (i, s, a, b) in enumerate(segs):
+            if a == 0:
+                out[i][0] = y[j, 0]
+            out[i][a + 1:b + 1] = y[j, a - s + 1:b - s + 1]
+        return [out[i] for i in idx]
+
+
+def with_variant(vehicle: Vehicle, params=None, effects: Effects | dict | None = None) -> Vehicle:
+    """``vehicle`` with replaced parameters and extra effects (catalogue mapping or Effects)."""
+    out = vehicle if params is None else vehicle.replace(params=params)
+    return out.with_effects(effects) if effects else out
