@@ -162,3 +162,18 @@ def test_rhs_with_effects_off_equals_state_space():
         w = np.concatenate([r, rd, u], axis=1)
         np.testing.assert_allclose(model.rhs(x, r, rd, u), x @ ss.A.T + w @ ss.B.T, rtol=1e-12, atol=1e-9)
         np.testing.assert_allclose(model.outputs(x, r, rd, u), x @ ss.C.T + w @ ss.D.T, rtol=1e-12, atol=1e-9)
+
+
+def test_frf_matches_simulated_sine_steady_state():
+    from suspension_gym.envs.sim.run import simulate
+
+    model = load_vehicle("seed001_ice").build()
+    speed, wavelength = 10.0, 2.0
+    f = speed / wavelength
+    amp = 0.005
+    res = simulate(model, lambda x: amp * np.sin(2 * np.pi * x / wavelength) * (x >= 0), speed, 12.0, dt=1e-3)
+    frf = road_frf(model, np.array([f]), speed=speed)
+    tail = slice(-4000, None)  # last 4 s: transients of the slowest mode (~1 Hz, zeta 0.2) are gone
+    for name in ("seat_acc_rear", "tire_force_front", "susp_defl_rear"):
+        measured = np.sqrt(2) * np.sqrt(np.mean(res[name][0, tail] ** 2))
+        assert measured == pytest.approx(amp * abs(frf[name][0]), rel=2e-3), name
