@@ -303,13 +303,17 @@ class VehicleModel:
         return self.rhs_and_outputs(x, r, r_dot, u, linear)[1]
 
     def rhs_and_outputs(self, x: np.ndarray, r: np.ndarray, r_dot: np.ndarray,
-                        u: np.ndarray | None = None, linear: bool = False
+                        u: np.ndarray | None = None, linear: bool = False, select=None
                         ) -> tuple[np.ndarray, np.ndarray]:
-        """``(rhs, outputs)`` from one evaluation of the element forces."""
+        """``(rhs, outputs)`` from one evaluation of the element forces.
+
+        ``select``: indices of the outputs to compute (default all), in that order.
+        """
         u = self._u(x, u)
         xdot, acc, q, v, d, dd, f, fa = self._evaluate(x, r, r_dot, u, linear)
+        defs = self.output_defs if select is None else [self.output_defs[i] for i in select]
         cols = []
-        for _, kind, ref in self.output_defs:
+        for _, kind, ref in defs:
             if kind == "acc":
                 cols.append(acc @ ref)
             elif kind == "vel":

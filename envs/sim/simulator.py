@@ -86,6 +86,7 @@ class Simulator:
             ss = ss.series_filter(output, filt, name)
         self.system = ss
         self._filters = [(model.output_index(o), f) for o, f in self.weightings.values()]
+        self._filter_inputs = [i for i, _ in self._filters]
         if substeps is None:
             h_max = MAX_EXACT_SUBSTEP
             if self.method == "rk4":
@@ -219,15 +220,15 @@ class Simulator:
 
     def _deriv(self, x, r, rd, u):
         nxp = self.model.n_states
-        xdot, y = self.model.rhs_and_outputs(x[:, :nxp], r, rd, u)
         if not self._filters:
-            return xdot
+            return self.model.rhs(x, r, rd, u)
+        xdot, y = self.model.rhs_and_outputs(x[:, :nxp], r, rd, u, select=self._filter_inputs)
         parts = [xdot]
         off = nxp
-        for idx, f in self._filters:
+        for j, (_, f) in enumerate(self._filters):
             nf = f.A.shape[0]
             z = x[:, off:off + nf]
-            parts.append(z @ f.A.T + y[:, idx:idx + 1] @ f.B.T)
+            parts.append(z @ f.A.T + y[:, j:j + 1] @ f.B.T)
             off += nf
         return np.concatenate(parts, axis=1)
 
