@@ -27,23 +27,43 @@ ALL_EFFECTS = {
     "coulomb_friction": {"friction_force": 50.0},
     "bump_stop": {"clearance": 0.02, "stiffness": 1.0e5},
     "tire_liftoff": {},
-    "actuator_lag": {"time_constant": 0.01},
+    "actuator_lag": {"time_constant": 0.01, "delay": 0.005},
+    "actuator_limits": {"max_force": 600.0, "max_rate": 6.0e4},
+    "mount_viscoelasticity": {"mounted_mass": 10.0},
 }
-"""Everything that changes the passive dynamics (tire_contact replaces the linear tyre and is
-benchmarked separately so lift-off is exercised through the linear-tyre path)."""
+"""Every catalogue effect at once (``tire_contact``, which replaces the linear tyre, has its
+own case so lift-off is exercised through both tyre laws)."""
+
+WITH_CONTACT = {**{k: v for k, v in ALL_EFFECTS.items() if k != "tire_liftoff"}, "tire_contact": {}}
 
 CASES = (
     ("quarter_car (seed003)", "seed003_quarter_car", None),
     ("in_wheel (seed003 S400)", "seed003_in_wheel_s400", None),
     ("half_car (seed001 EV)", "seed001_ev", None),
     ("quarter_car + all effects", "seed003_quarter_car", ALL_EFFECTS),
-    ("quarter_car + tire_contact", "seed003_quarter_car",
-     {"tire_contact": {}, "bump_stop": ALL_EFFECTS["bump_stop"]}),
-    ("half_car + all effects", "seed001_ev", ALL_EFFECTS),
+    ("quarter_car + all, tire_contact", "seed003_quarter_car", WITH_CONTACT),
+    ("in_wheel + all but mounts", "seed003_in_wheel_s400",
+     {k: v for k, v in ALL_EFFECTS.items() if k != "mount_viscoelasticity"}),
+    # Seed 001's wheels are 11 kg: hang 4 kg of each on the mount.
+    ("half_car + all effects", "seed001_ev",
+     {**ALL_EFFECTS, "mount_viscoelasticity": {"mounted_mass": 4.0}}),
 )
 
-KEY_OUTPUTS = ("body_acc", "seat_acc_front", "seat_acc_rear", "susp_defl", "susp_defl_front",
-               "susp_defl_rear", "tire_force", "tire_force_front", "tire_force_rear")
+
+def force_commands(n_steps: int, n_act: int, seed: int, amplitude: float = 800.0) -> np.ndarray:
+    """Band-limited random force commands (T, 1, n_act) [N] that drive the actuator effects
+    (saturation at 600 N, slew limit, lag, delay) on the cases that have them."""
+    rng = np.random.default_rng(seed)
+    raw = rng.normal(size=(n_steps + 50, n_act))
+    kernel = np.hanning(41)
+    smooth = np.stack([np.convolve(raw[:, j], kernel / kernel.sum(), "same") for j in range(n_act)], 1)
+    smooth = smooth[25:25 + n_steps]
+    return (amplitude * smooth / smooth.std())[:, None, :]
+
+
+KEY_OUTPUTS = ("actuator_force", "actuator_force_front", "body_acc", "seat_acc_front", "seat_acc_rear",
+               "susp_defl", "susp_defl_front", "susp_defl_rear", "tire_force", "tire_force_front",
+               "tire_force_rear")
 
 
 @dataclass(frozen=True)
@@ -59,8 +79,26 @@ class AccuracyResult:
     reference_seconds: float
 
 
-def reference_solution(model: VehicleModel, road, speed: float, t_out: np.ndarray, dx: float) -> np.ndarray:
-    """Outputs at ``t_out`` from solve_ivp restarted at every road breakpoint."""
+def reference_solution(model: VehicleModel, road, speed: float, t_out: np.ndarray, dx: float,
+                       force: np.ndarray | None = None) -> np.ndarray:
+    """Outputs at ``t_out`` from solve_ivp restarted at every road breakpoint and output instant.
+
+    ``force`` (T, n_act) [N]: commands held over each output interval; saturation and the
+    transport delay (a whole number of intervals here) are applied as the actuator would.
+    """
+    na = model.n_actuators
+    lag = model.effects.actuator_lag
+    lim = model.effects.actuator_limits
+    dt = t_out[1] - t_out[0]
+    delay_steps = round(lag.delay / dt) if lag is not None else 0
+    if force is None:
+        force = np.zeros((t_out.size - 1, na))
+    force = np.clip(force, -lim.max_force, lim.max_force) if lim is not None else force
+
+    def command(a):
+        k = int(np.floor(a / dt + 1e-9)) - delay_steps
+        return force[k] if k >= 0 else np.zeros(na)
+
     nr = model.n_road
     offsets = np.array(model.road_offsets)
 
@@ -86,15 +124,16 @@ def reference_solution(model: VehicleModel, road, speed: float, t_out: np.ndarra
     for a, b in itertools.pairwise(grid):
         ra, rb = road_at(a), road_at(b)
         slope = ((rb - ra) / (b - a))[None]
+        u = command(a)[None]
 
-        def f(t, xx, a=a, ra=ra, slope=slope):
+        def f(t, xx, a=a, ra=ra, slope=slope, u=u):
             r = (ra + slope[0] * (t - a))[None]
-            return model.rhs(xx[None], r, slope)[0]
+            return model.rhs(xx[None], r, slope, u)[0]
 
         x = solve_ivp(f, (a, b), x, method="DOP853", rtol=1e-10, atol=1e-13).y[:, -1]
         idx = int(np.searchsorted(grid, b))
         if idx in want:
-            ys.append(model.outputs(x[None], rb[None], slope)[0])
+            ys.append(model.outputs(x[None], rb[None], slope, u)[0])
     return np.array(ys)
 
 
@@ -109,16 +148,20 @@ def run_accuracy(duration: float = 20.0, speed: float = 20.0, dt: float = 1e-3, 
     results = []
     for label, vehicle, effects in tqdm(cases, desc="accuracy vs solve_ivp", disable=not progress):
         model = load_vehicle(vehicle).with_effects(effects or {}).build()
+        n_steps = round(duration / dt)
+        force = force_commands(n_steps, model.n_actuators, seed) if effects else None
         t0 = time.perf_counter()
-        res = simulate(model, road, speed, duration, dt=dt)
+        res = simulate(model, road, speed, duration, dt=dt, force=force)
         t_sim = time.perf_counter() - t0
         t0 = time.perf_counter()
-        ref = reference_solution(model, road, speed, res.time, dx)
+        ref = reference_solution(model, road, speed, res.time, dx, None if force is None else force[:, 0])
         t_ref = time.perf_counter() - t0
         per = {}
         for name in KEY_OUTPUTS:
             if name in res.output_names:
                 j = res.output_names.index(name)
+                if not np.any(ref[:, j]):
+                    continue  # e.g. the actuator force of a passive run
                 err = res.outputs[0, :, j] - ref[:, j]
                 per[name] = float(np.sqrt(np.mean(err**2)) / np.sqrt(np.mean(ref[:, j] ** 2)))
         worst = max(per, key=per.get)
