@@ -35,8 +35,8 @@ from .seed003_model import (
     Settings,
     freq_grid,
     mean_sd,
-    rigid_params,
     ride_rms,
+    rigid_params,
     roads,
     simulate_ride,
 )
@@ -121,7 +121,7 @@ def _grid_optimum(grid: np.ndarray, values: np.ndarray) -> np.ndarray:
     best = []
     for j in range(values.shape[1]):
         i = int(np.clip(np.argmin(values[:, j]), 1, grid.size - 2))
-        a, b, c = np.polyfit(logc[i - 1:i + 2], values[i - 1:i + 2, j], 2)
+        a, b, _ = np.polyfit(logc[i - 1:i + 2], values[i - 1:i + 2, j], 2)
         best.append(math.exp(-b / (2 * a)) if a > 0 else grid[i])
     return np.array(best)
 
@@ -153,10 +153,10 @@ def _damping_items(settings: Settings, f_hz: np.ndarray) -> tuple[list[Item], di
     # a_w and eta at each mass's own optimum, no motor vs the 40 kg M1100.
     f_iso = {}
     for m2 in (0.0, 40.0):
-        (c_a, _), (c_e, _) = opt[m2]
-        f_iso[m2] = ride_rms(rigid_params(m2, c_a), f_hz, weighting="Wk")[0]
-    for key, idx, unit, paper, label in (("aw", 0, "m/s^2", (1.15, 1.43, 24.3), "RMS a_w at optimal comfort"),
-                                         ("eta", 1, "-", (0.354, 0.38, 7.3), "RMS eta at optimal road holding")):
+        f_iso[m2] = ride_rms(rigid_params(m2, opt[m2][0][0]), f_hz, weighting="Wk")[0]
+    rows = (("aw", 0, "m/s^2", (1.15, 1.43, 24.3), "RMS a_w at optimal comfort"),
+            ("eta", 1, "-", (0.354, 0.38, 7.3), "RMS eta at optimal road holding"))
+    for key, idx, unit, paper, label in rows:
         vals = {}
         for m2, pv in ((0.0, paper[0]), (40.0, paper[1])):
             c_opt, value = opt[m2][idx]
@@ -178,7 +178,10 @@ def _damping_items(settings: Settings, f_hz: np.ndarray) -> tuple[list[Item], di
             percent_change(vals[40.0], vals[0.0]),
             "ours: ratio of the two closed-form values above; random-road scatter of single 10 s "
             "runs (see those rows) easily moves a ratio by a few points."))
-    data = {"grid": grid, "time_domain": td, "optima": opt}
+    fine = np.geomspace(*DAMPING_BOUNDS, 3 * settings.n_damping)
+    analytic = {m2: np.array([ride_rms(rigid_params(m2, float(c)), f_hz) for c in fine]).T
+                for m2 in MOTOR_MASSES}
+    data = {"grid": grid, "time_domain": td, "optima": opt, "fine": fine, "analytic": analytic}
     return items, data
 
 
@@ -198,6 +201,6 @@ def run(quick: bool = False) -> SeedResult:
     mode_items, modes = _mode_items()
     damping_items, damping = _damping_items(settings, f_hz)
     mount_items, mounts = seed003_mounts.run(settings, f_hz)
-    data = {"modes": modes, "damping": damping, "mounts": mounts,
-            "frf": _frf_data(np.linspace(0.3, 25.0, 600))}
+    f_frf = np.linspace(0.3, 25.0, 600)
+    data = {"modes": modes, "damping": damping, "mounts": mounts, "frf_f": f_frf, "frf": _frf_data(f_frf)}
     return SeedResult("seed003", mode_items + damping_items + mount_items, data)

@@ -21,7 +21,7 @@ from ..physics.models import build_model
 from ..physics.params import InWheelParams, ZenerMount
 from ..roads import shaping_filter_psd, shaping_filter_road
 from ..sim.run import simulate
-from .spectral import output_psds, psd_rms
+from .spectral import output_psds, psd_rms, resonance_grid
 
 SEED = "003_16a51ce0f608854a.txt"
 SPEED = 46.5 / 3.6
@@ -102,6 +102,7 @@ def ride_rms(params: InWheelParams, f_hz: np.ndarray, weighting: str = WEIGHTING
              ) -> tuple[float, float]:
     """Expected ``(RMS a_w [m/s^2], RMS eta [-])`` on the seed 003 road, in closed form."""
     model = build_model(params)
+    f_hz = resonance_grid(f_hz, model)
     psds = output_psds(model, f_hz, SPEED, road_psd, ("body_acc", "tire_load_ratio"),
                        weightings={"body_acc": lambda f: comfort_weighting(f, weighting)})
     return psd_rms(f_hz, psds["body_acc"]), psd_rms(f_hz, psds["tire_load_ratio"])

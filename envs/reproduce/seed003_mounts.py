@@ -37,7 +37,7 @@ from .seed003_model import (
     road_psd,
     roads,
 )
-from .spectral import output_psds, psd_rms, state_rate_system
+from .spectral import output_psds, psd_rms, resonance_grid, state_rate_system
 
 ALPHA_BOUNDS = (0.01, 1.0)
 """Range of the paper's sensitivity analysis (Fig. 11) [m]."""
@@ -53,6 +53,7 @@ MOUNTS = ("lower_mount", "upper_mount")
 def mount_power(params, f_hz: np.ndarray) -> dict[str, float]:
     """Expected mean power dissipated in each mount's dashpot [W]."""
     model = build_model(params)
+    f_hz = resonance_grid(f_hz, model)
     rates = state_rate_system(model, {m: f"{m}_branch_deflection" for m in MOUNTS})
     psds = output_psds(rates, f_hz, SPEED, road_psd, MOUNTS)
     c1 = dict(zip(model.zener_names, model.zc1, strict=True))

@@ -68,3 +68,26 @@ def peak_in_band(f_hz: np.ndarray, psd: np.ndarray, band: tuple[float, float]) -
         raise ValueError(f"no frequency in band {band} Hz")
     i = sel[int(np.argmax(psd[sel]))]
     return float(f[i]), float(psd[i])
+
+
+def resonance_grid(f_hz: np.ndarray, model: VehicleModel | StateSpace, widths: float = 8.0,
+                   points: int = 33) -> np.ndarray:
+    """``f_hz`` plus dense points around every lightly damped mode of ``model`` [Hz].
+
+    A soft rubber mount gives a sharp resonance that a fixed log grid can step over; around
+    each pole ``lambda`` this adds ``points`` samples within ``widths`` half-power
+    half-widths (``|Re lambda| / 2 pi``) of ``|lambda| / 2 pi``, inside the grid's range.
+    """
+    A = model.state_space().A if isinstance(model, VehicleModel) else model.A
+    f = np.asarray(f_hz, dtype=float)
+    extra = []
+    for lam in np.linalg.eigvals(A):
+        if lam.imag <= 0:
+            continue
+        f0, half = abs(lam) / (2 * np.pi), abs(lam.real) / (2 * np.pi)
+        if half < 0.05 * f0:  # only sharp peaks need help
+            extra.append(f0 + half * np.linspace(-widths, widths, points))
+    if not extra:
+        return f
+    g = np.concatenate([f, *extra])
+    return np.unique(g[(g >= f[0]) & (g <= f[-1])])
