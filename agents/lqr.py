@@ -31,8 +31,14 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm, null_space, solve_continuous_are, solve_continuous_lyapunov
-from scipy.linalg import solve_discrete_are, solve_discrete_lyapunov
+from scipy.linalg import (
+    expm,
+    null_space,
+    solve_continuous_are,
+    solve_continuous_lyapunov,
+    solve_discrete_are,
+    solve_discrete_lyapunov,
+)
 
 from ..envs.physics.statespace import StateSpace
 
@@ -142,7 +148,7 @@ class LQRDesign:
     ``K`` has shape (n_act, n_states + n_road): system states (plant then filters) and the
     road elevation under each wheel [m]. ``expected_cost`` is the predicted mean per-step
     cost (negative reward) on a white-velocity road of the design intensity; ``passive_cost``
-    the same for ``u = 0``.
+    the same for ``u = 0`` (infinite when that system is not asymptotically stable).
     """
 
     K: np.ndarray
@@ -158,6 +164,32 @@ class LQRDesign:
         return -np.concatenate([x, road], axis=1) @ self.K.T
 
 
+class SampledProblem:
+    """The discretised, augmented problem of one (system, objective, intensity, dt), reusable.
+
+    :meth:`cost` evaluates a gain without re-discretising, for searches over many gains.
+    """
+
+    def __init__(self, system: StateSpace, objective: QuadraticObjective, road_intensity, dt: float) -> None:
+        self.aug = augment(system)
+        rows, self.W, self.Ru = objective.matrices(system)
+        self.C, self.D = self.aug.C[rows], self.aug.Du[rows]
+        q = _intensity(road_intensity, self.aug.n_road)
+        self.Phi, self.Gamma, self.Qd = _discretise(self.aug, dt, q)
+        self._noise = float(np.trace(self.W @ self.C @ self.Qd @ self.C.T))
+
+    def cost(self, gain: np.ndarray | None) -> float:
+        """Mean per-step cost of ``u = -gain [x, r]``; ``ValueError`` if unstable."""
+        aug = self.aug
+        Kxi = np.zeros((aug.n_act, aug.A.shape[0])) if gain is None else np.asarray(gain) @ aug.V
+        Acl = self.Phi - self.Gamma @ Kxi
+        if np.max(np.abs(np.linalg.eigvals(Acl))) >= 1:
+            raise ValueError("closed loop is unstable")
+        S = solve_discrete_lyapunov(Acl, self.Qd)
+        M = self.C @ self.Phi - (self.C @ self.Gamma + self.D) @ Kxi
+        return float(np.trace(self.W @ M @ S @ M.T) + self._noise + np.trace(self.Ru @ Kxi @ S @ Kxi.T))
+
+
 def expected_cost(system: StateSpace, objective: QuadraticObjective, road_intensity,
                   dt: float | None = None, gain: np.ndarray | None = None) -> float:
     """Mean per-step cost of ``u = -gain [x, r]`` (``None``: passive) on a white-velocity road.
@@ -166,25 +198,19 @@ def expected_cost(system: StateSpace, objective: QuadraticObjective, road_intens
     reward); without, the continuous stationary expectation. Raises ``ValueError`` if the
     closed loop is unstable.
     """
+    if dt is not None:
+        return SampledProblem(system, objective, road_intensity, dt).cost(gain)
     aug = augment(system)
     rows, W, Ru = objective.matrices(system)
     q = _intensity(road_intensity, aug.n_road)
     Kxi = np.zeros((aug.n_act, aug.A.shape[0])) if gain is None else np.asarray(gain) @ aug.V
     C, D = aug.C[rows], aug.Du[rows]
-    if dt is None:
-        Acl = aug.A - aug.Bu @ Kxi
-        if np.max(np.linalg.eigvals(Acl).real) >= 0:
-            raise ValueError("closed loop is unstable")
-        S = solve_continuous_lyapunov(Acl, -aug.Bw @ q @ aug.Bw.T)
-        M = C - D @ Kxi
-        return float(np.trace(W @ M @ S @ M.T) + np.trace(Ru @ Kxi @ S @ Kxi.T))
-    Phi, Gamma, Qd = _discretise(aug, dt, q)
-    Acl = Phi - Gamma @ Kxi
-    if np.max(np.abs(np.linalg.eigvals(Acl))) >= 1:
+    Acl = aug.A - aug.Bu @ Kxi
+    if np.max(np.linalg.eigvals(Acl).real) >= 0:
         raise ValueError("closed loop is unstable")
-    S = solve_discrete_lyapunov(Acl, Qd)
-    M = C @ Phi - (C @ Gamma + D) @ Kxi
-    return float(np.trace(W @ (M @ S @ M.T + C @ Qd @ C.T)) + np.trace(Ru @ Kxi @ S @ Kxi.T))
+    S = solve_continuous_lyapunov(Acl, -aug.Bw @ q @ aug.Bw.T)
+    M = C - D @ Kxi
+    return float(np.trace(W @ M @ S @ M.T) + np.trace(Ru @ Kxi @ S @ Kxi.T))
 
 
 def design_lqr(system: StateSpace, objective: QuadraticObjective, road_intensity=1.0,
@@ -227,7 +253,10 @@ def design_lqr(system: StateSpace, objective: QuadraticObjective, road_intensity
         poles = np.linalg.eigvals(Phi - Gamma @ Kxi)
         step = dt
     K = Kxi @ aug.V.T
+    try:
+        passive = expected_cost(system, objective, road_intensity, step, None)
+    except ValueError:  # e.g. the semi-active plant, whose damper is the actuator
+        passive = float("inf")
     return LQRDesign(K=K, dt=step, method=method,
                      expected_cost=expected_cost(system, objective, road_intensity, step, K),
-                     passive_cost=expected_cost(system, objective, road_intensity, step, None),
-                     poles=poles)
+                     passive_cost=passive, poles=poles)

@@ -18,6 +18,8 @@ def _atomic(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
+        # mkstemp creates the file 0600; a report should get the usual umask permissions.
+        os.chmod(tmp, default_mode())
         write(tmp)
         os.replace(tmp, path)
     except BaseException:
@@ -25,6 +27,13 @@ def _atomic(path: str | os.PathLike, write: Callable[[str], None]) -> Path:
             os.unlink(tmp)
         raise
     return path
+
+
+def default_mode() -> int:
+    """Permissions of a newly created file under the process umask (``0o666 & ~umask``)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> Path:

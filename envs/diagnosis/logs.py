@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,14 +32,11 @@ from typing import Any
 
 import numpy as np
 
-from ..config import Vehicle, load_vehicle, params_from_mapping
-from ..physics.effects import Effects
-from ..physics.params import PARAMS_BY_MODEL
-from .channels import FORCE_COLUMNS, OUTPUT_COLUMNS, ROAD_COLUMNS, quantity, unit_factor
+from ..config import Vehicle
+from .channels import FORCE_COLUMNS, OUTPUT_COLUMNS, ROAD_COLUMNS, quantity
 from .files import write_json_atomic, write_text_atomic
+from .manifest import column_factors, manifest_path, read_manifest, vehicle_from_manifest
 
-MANIFEST_KEYS = ("model", "parameters", "vehicle", "speed", "effects", "channels", "name", "description")
-"""Keys a manifest may have."""
 MIN_SAMPLES = 256
 """Fewest samples of a usable log (spectra need several 1/3-octave bands)."""
 MIN_DURATION = 2.0
@@ -106,53 +102,6 @@ class MeasuredLog:
         return Path(self.path).stem
 
 
-def manifest_path(csv_path: str | os.PathLike) -> Path:
-    """The manifest beside a log: same directory and stem, ``.json`` suffix."""
-    return Path(csv_path).with_suffix(".json")
-
-
-def _vehicle_from_manifest(man: dict[str, Any], where: str, base: Path) -> Vehicle:
-    if "vehicle" in man:
-        if "model" in man or "parameters" in man:
-            raise ValueError(f"{where}: give either 'vehicle' or 'model' + 'parameters', not both")
-        spec = man["vehicle"]
-        if not isinstance(spec, str):
-            raise ValueError(f"{where}: 'vehicle' must be a config name or a YAML path, got {spec!r}")
-        local = base / spec
-        try:
-            vehicle = load_vehicle(str(local) if local.suffix in (".yaml", ".yml") else spec)
-        except (ValueError, FileNotFoundError) as exc:
-            raise ValueError(f"{where}: {exc}") from None
-    else:
-        model = man.get("model")
-        if model not in PARAMS_BY_MODEL:
-            raise ValueError(f"{where}: 'model' must be one of {list(PARAMS_BY_MODEL)}, got {model!r}")
-        params = man.get("parameters")
-        if not isinstance(params, dict):
-            raise ValueError(f"{where}: 'parameters' must be a mapping of {model} parameter names")
-        vehicle = Vehicle(model=model, params=params_from_mapping(model, params, where),
-                          name=str(man.get("name", base.name)))
-    try:
-        return vehicle.with_effects(Effects.from_mapping(man.get("effects") or {}))
-    except ValueError as exc:
-        raise ValueError(f"{where}: effects: {exc}") from None
-
-
-def _read_manifest(path: Path) -> dict[str, Any]:
-    if not path.exists():
-        raise FileNotFoundError(f"manifest not found: {path} (expected beside the log, same stem)")
-    try:
-        man = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON: {exc}") from None
-    if not isinstance(man, dict):
-        raise ValueError(f"{path}: the manifest must be a JSON object")
-    unknown = sorted(set(man) - set(MANIFEST_KEYS))
-    if unknown:
-        raise ValueError(f"{path}: unknown manifest key(s) {unknown}; valid: {list(MANIFEST_KEYS)}")
-    return man
-
-
 def _check_header(path: str, header: list[str], model: str) -> None:
     roads, forces, outputs = ROAD_COLUMNS[model], FORCE_COLUMNS[model], OUTPUT_COLUMNS[model]
     valid = ("time", *roads, *forces, *outputs)
@@ -174,20 +123,6 @@ def _check_header(path: str, header: list[str], model: str) -> None:
                          f"(give all of {', '.join(forces)} or none)")
     if not any(o in header for o in outputs):
         raise ValueError(f"{path}: no measured output column; give at least one of {', '.join(outputs)}")
-
-
-def _units(path: str, man_path: Path, header: list[str], channels: Any) -> dict[str, float]:
-    if channels is None:
-        return {name: 1.0 for name in header}
-    if not isinstance(channels, dict):
-        raise ValueError(f"{man_path}: 'channels' must map each CSV column to its unit")
-    for name in header:
-        if name not in channels:
-            raise ValueError(f"{man_path}: column {name!r} of {path} has no unit in 'channels'")
-    extra = [c for c in channels if c not in header]
-    if extra:
-        raise ValueError(f"{man_path}: 'channels' lists column {extra[0]!r}, which {path} does not have")
-    return {name: unit_factor(name, channels[name], str(man_path)) for name in header}
 
 
 def _parse_rows(path: str, text: str, header_len: int) -> tuple[np.ndarray, list[int]]:
@@ -299,8 +234,8 @@ def read_log(csv_path: str | os.PathLike) -> MeasuredLog:
     if not path.exists():
         raise FileNotFoundError(f"log not found: {path}")
     man_path = manifest_path(path)
-    man = _read_manifest(man_path)
-    vehicle = _vehicle_from_manifest(man, str(man_path), man_path.parent)
+    man = read_manifest(man_path)
+    vehicle = vehicle_from_manifest(man, str(man_path), man_path.parent)
     speed = man.get("speed")
     if speed is not None and not (isinstance(speed, int | float) and speed >= 0):
         raise ValueError(f"{man_path}: 'speed' must be a non-negative number [m/s], got {speed!r}")
@@ -310,7 +245,7 @@ def read_log(csv_path: str | os.PathLike) -> MeasuredLog:
         raise ValueError(f"{path}: file is empty (expected a header row)")
     header = [h.strip() for h in first]
     _check_header(str(path), header, vehicle.model)
-    factors = _units(str(path), man_path, header, man.get("channels"))
+    factors = column_factors(str(path), man_path, header, man.get("channels"))
     table, lines = _parse_rows(str(path), text, len(header))
     data = {name: table[:, i] * factors[name] for i, name in enumerate(header)}
     _check_time(str(path), data["time"], lines)

@@ -35,8 +35,13 @@ NONLINEAR_EFFECTS = ("damper_asymmetry", "coulomb_friction", "bump_stop", "tire_
 """Effects removed to form a model's linear part (they leave the state layout unchanged)."""
 RK4_MAX_STEP = 2.5e-3
 """Longest RK4 step of a replay [s]; the road is linear inside a log interval anyway."""
-RK4_STEP_FACTOR = 4.0
-"""Replay RK4 step over the core's default one (its ``h |lambda|max <= 0.25`` becomes 1.0)."""
+RK4_STEP_FACTOR = 6.0
+"""Replay RK4 step over the core's default one: its ``h |lambda|max <= 0.25`` becomes 1.5,
+inside RK4's stability limit (2.78); the stiffest modes (friction stick, lag) decay fast."""
+MODAL_CONDITION_LIMIT = 1e6
+"""Largest eigenvector condition number of the lifted map propagated mode by mode."""
+STRUT_DAMPING_FIELDS = ("damping", "front_damping", "rear_damping")
+"""Parameter fields of the linear strut damping (per model)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,19 +58,31 @@ class Replay:
 
 
 def linear_part(vehicle: Vehicle) -> Vehicle:
-    """The vehicle without its nonlinear effects (same states, so states carry over)."""
-    return vehicle.replace(effects=vehicle.effects.replace(**{n: None for n in NONLINEAR_EFFECTS}))
+    """The vehicle without its nonlinear effects (same states, so states carry over).
 
-
-def rk4_substeps(vehicle: Vehicle, dt: float) -> int:
-    """RK4 substeps per log interval for a nonlinear vehicle: ``RK4_STEP_FACTOR`` x the core step.
-
-    A fit should call this once with its stiffest parameters and keep the result, so the
-    integration error does not jump between evaluations of the objective.
+    An asymmetric damper becomes a linear one with the mean coefficient: the reference
+    trajectory then stays close to the nonlinear one and a short warm-up suffices.
     """
-    core = Simulator(vehicle.build(), dt, method="rk4")
-    h = min(RK4_MAX_STEP, RK4_STEP_FACTOR * core.h)
-    return max(1, math.ceil(dt / h - 1e-9))
+    fx = vehicle.effects
+    out = vehicle.replace(effects=fx.replace(**{n: None for n in NONLINEAR_EFFECTS}))
+    da = fx.damper_asymmetry
+    if da is not None:
+        mean = 0.5 * (da.rebound_damping + da.compression_damping)
+        fields = [f for f in STRUT_DAMPING_FIELDS if hasattr(vehicle.params, f)]
+        out = out.replace(params=vehicle.params.replace(**dict.fromkeys(fields, mean)))
+    return out
+
+
+def rk4_step(vehicle: Vehicle) -> float:
+    """Longest RK4 step for a nonlinear vehicle [s]: ``RK4_STEP_FACTOR`` x the core's step.
+
+    The core sizes its step from the fastest mode (``h |lambda|max <= 0.25``, at most 1 ms); a
+    1 s control step shows that size undiluted by rounding to a log interval. A fit should
+    call this once with its stiffest parameters and keep the result, so the integration error
+    does not jump between evaluations of the objective.
+    """
+    core = Simulator(vehicle.build(), 1.0, method="rk4")
+    return min(RK4_MAX_STEP, RK4_STEP_FACTOR * core.h)
 
 
 def _key(vehicle: Vehicle, gain: float) -> str:
@@ -99,22 +116,21 @@ class Replayer:
 
     # --- public ----------------------------------------------------------------------
     def run(self, vehicle: Vehicle, gain: float = 1.0, mode: str = "auto",
-            substeps: int | None = None) -> Replay:
+            max_step: float | None = None) -> Replay:
         """Replay every log with ``vehicle`` (and actuator ``gain``).
 
         ``mode``: ``"auto"`` (sequential if linear, else segmented), ``"sequential"`` or
-        ``"segmented"``. ``substeps`` fixes the RK4 substeps (default :func:`rk4_substeps`).
+        ``"segmented"``. ``max_step`` caps the RK4 step [s] (default :func:`rk4_step`).
         """
         if mode not in ("auto", "sequential", "segmented"):
             raise ValueError(f"mode must be 'auto', 'sequential' or 'segmented', got {mode!r}")
         model = vehicle.build()
         if model.is_linear:
             return self._linear(vehicle, gain)[0]
-        if substeps is None:
-            substeps = rk4_substeps(vehicle, self._groups[0][0])
+        h = rk4_step(vehicle) if max_step is None else max_step
         outputs: list[np.ndarray | None] = [None] * len(self.logs)
         for dt, idx in self._groups:
-            sim = Simulator(model, dt, substeps=substeps, method="rk4")
+            sim = Simulator(model, dt, substeps=max(1, math.ceil(dt / h - 1e-9)), method="rk4")
             if mode == "sequential":
                 ys = self._sequential_step(sim, idx, gain)
             else:
@@ -166,17 +182,13 @@ class Replayer:
 
     def _sequential_exact(self, sim: Simulator, idx: list[int], gain: float):
         road, force, lengths = self._batch(idx, gain)
-        n, t_max, nr = road.shape
+        n = road.shape[0]
         state = sim.equilibrium_state(road[:, 0])
         # One control step per log interval with substeps=1: the lifted input of step k is
         # [road_k, road_k+1] and the held command u_k (see Simulator.step, exact branch).
         pairs = np.concatenate([road[:, :-1], road[:, 1:]], axis=2)
         drive = pairs @ sim._RT + force[:, :-1] @ sim._UT
-        x = np.empty((n, t_max, sim.n_states))
-        x[:, 0] = state.x
-        phi_t = sim._PhiT
-        for k in range(t_max - 1):
-            x[:, k + 1] = x[:, k] @ phi_t + drive[:, k]
+        x = propagate(state.x, sim._PhiT, drive)
         rate = np.zeros_like(road)
         rate[:, 1:] = (road[:, 1:] - road[:, :-1]) / sim.h
         applied = np.zeros_like(force)
@@ -218,7 +230,7 @@ class Replayer:
         r0 = np.empty((n_seg, n_max + 1, nr))
         u = np.zeros((n_seg, n_max, na))
         x0 = np.empty((n_seg, sim.n_states))
-        for j, (i, s, _, b) in enumerate(segs):
+        for j, (i, s, _, _) in enumerate(segs):
             log = self.logs[i]
             g = np.minimum(s + np.arange(n_max + 1), log.n_samples - 1)
             r0[j] = log.road[g]
@@ -237,6 +249,44 @@ class Replayer:
                 out[i][0] = y[j, 0]
             out[i][a + 1:b + 1] = y[j, a - s + 1:b - s + 1]
         return [out[i] for i in idx]
+
+
+def propagate(x0: np.ndarray, phi_t: np.ndarray, drive: np.ndarray) -> np.ndarray:
+    """States of the recurrence ``x[k+1] = x[k] @ phi_t + drive[:, k]``, shape (N, T, n).
+
+    Evaluated in the modes of ``phi_t``, one first-order filter per real mode or conjugate
+    pair (:func:`scipy.signal.lfilter`), instead of a Python loop over samples. Equals the loop
+    to rounding when the eigenvectors are well conditioned; otherwise the loop is used.
+    """
+    from scipy.signal import lfilter
+
+    n, steps, nx = drive.shape
+    x = np.empty((n, steps + 1, nx))
+    x[:, 0] = x0
+    lam, vec = np.linalg.eig(phi_t)
+    # LAPACK returns a conjugate pair as adjacent columns, positive imaginary part first.
+    pairs_ok = all(i + 1 < nx and lam[i + 1] == np.conj(lam[i]) for i in np.flatnonzero(lam.imag > 0))
+    if not pairs_ok or np.linalg.cond(vec) > MODAL_CONDITION_LIMIT:
+        for k in range(steps):
+            x[:, k + 1] = x[:, k] @ phi_t + drive[:, k]
+        return x
+    inv = np.linalg.inv(vec)
+    d2 = drive.reshape(-1, nx)
+    # Real GEMMs on the real and imaginary parts: complex matmuls of this shape are ~100x slower.
+    er, ei = (d2 @ vec.real).reshape(n, steps, nx), (d2 @ vec.imag).reshape(n, steps, nx)
+    z0r, z0i = x0 @ vec.real, x0 @ vec.imag
+    zr, zi = np.zeros_like(er), np.zeros_like(er)
+    for i, li in enumerate(lam):
+        if li.imag == 0:
+            zr[:, :, i] = lfilter([1.0], [1.0, -li.real], er[:, :, i], axis=1,
+                                  zi=(li.real * z0r[:, i])[:, None])[0]
+        elif li.imag > 0:
+            z = lfilter([1.0], [1.0, -li], er[:, :, i] + 1j * ei[:, :, i], axis=1,
+                        zi=(li * (z0r[:, i] + 1j * z0i[:, i]))[:, None])[0]
+            zr[:, :, i], zi[:, :, i] = z.real, z.imag
+            zr[:, :, i + 1], zi[:, :, i + 1] = z.real, -z.imag
+    x[:, 1:] = (zr.reshape(-1, nx) @ inv.real - zi.reshape(-1, nx) @ inv.imag).reshape(n, steps, nx)
+    return x
 
 
 def with_variant(vehicle: Vehicle, params=None, effects: Effects | dict | None = None) -> Vehicle:

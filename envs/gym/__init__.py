@@ -1,1 +1,36 @@
-"""Gymnasium environments."""
+"""Gymnasium environments: ``suspension_gym/QuarterCar-v0``, ``InWheelQuarterCar-v0``, ``HalfCar-v0``.
+
+Importing this package is light; the environment classes load on first use::
+
+    import gymnasium as gym
+    import suspension_gym  # registers the ids
+
+    env = gym.make("suspension_gym/QuarterCar-v0")
+    envs = gym.make_vec("suspension_gym/QuarterCar-v0", num_envs=1024)  # native batched env
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .registration import ENV_IDS, register_envs  # noqa: F401  (re-exported)
+
+_EXPORTS = {
+    "QuarterCarEnv": "quarter_car", "InWheelQuarterCarEnv": "quarter_car", "HalfCarEnv": "half_car",
+    "SuspensionEnv": "base", "SuspensionVectorEnv": "vector", "QuarterCarVectorEnv": "vector",
+    "InWheelQuarterCarVectorEnv": "vector", "HalfCarVectorEnv": "vector",
+    "BatchedSuspension": "core", "RoadConfig": "config", "ActuatorConfig": "config",
+    "RewardConfig": "config", "TerminationConfig": "config", "SB3VecEnv": "sb3",
+    "run_env_benchmark": "bench",
+}
+
+__all__ = sorted([*_EXPORTS, "ENV_IDS", "register_envs"])
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value

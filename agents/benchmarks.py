@@ -1,0 +1,258 @@
+"""Benchmark reproducing the issue-4 results: ``python -m suspension_gym.agents.benchmarks``.
+
+Experiments (each a config key in configs/agents/sac.yaml):
+
+============  =============================================  ==============================
+name          environment                                    claim checked
+============  =============================================  ==============================
+quarter       QuarterCar-v0 defaults                         >= 90 % of LQR's reward gain;
+                                                             a_w >= 20 % below best passive
+                                                             at no worse tyre load
+limits        QuarterCar-v0 + actuator_limits, bump_stop,    agent reward > clipped LQR
+              tire_liftoff
+halfcar_ice   HalfCar-v0, vehicle seed001_ice                rear-seat a_w below passive
+halfcar_ev    HalfCar-v0, vehicle seed001_ev                 share of the EV comfort loss
+                                                             recovered
+============  =============================================  ==============================
+
+``--train`` trains the agents (the same code as ``suspension-gym train``) into
+``--runs``; otherwise existing run directories there (or the shipped models) are used.
+Every policy is then scored on held-out test episodes of the training distribution
+(reset seeds from :data:`~.training.TEST_SEED`, disjoint from training, tuning and the
+periodic evaluations) and the results go to ``--out/benchmark.json`` and ``benchmark.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+EXPERIMENTS: dict[str, str] = {
+    "quarter": "suspension_gym/QuarterCar-v0",
+    "limits": "QuarterCar-v0-limits",
+    "halfcar_ice": "HalfCar-v0-ice",
+    "halfcar_ev": "suspension_gym/HalfCar-v0",
+}
+"""Experiment name -> key in configs/agents/sac.yaml."""
+BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
+             "skyhook", "lqr")
+NONLINEAR_BASELINES = ("passive", "optimised-passive", "lqr")
+"""For the RK4 (nonlinear) experiment: simulation-based tuning of every baseline would take
+longer than training the agent on two cores."""
+METRICS = ("a_w_rms", "tire_load_ratio_rms", "max_travel", "actuator_rms_force", "mtvv")
+
+
+def _test_seeds(n: int) -> list[int]:
+    from .training import TEST_SEED
+
+    return list(range(TEST_SEED, TEST_SEED + n))
+
+
+def score(env_id: str, policy, env_kwargs: dict, n: int) -> dict[str, Any]:
+    """Mean and 95 % interval of reward and metrics over ``n`` held-out test episodes."""
+    from .rollout import rollout
+    from .stats import mean_ci
+
+    res = rollout(env_id, policy, _test_seeds(n), env_kwargs)
+    out = {"reward": mean_ci(res.reward), "terminated": float(np.mean(res.terminated))}
+    for k, v in res.metrics.items():
+        if k.startswith(METRICS):
+            out[k] = mean_ci(v)
+    return out
+
+
+def resolve_env(name: str) -> str:
+    """Environment id of an experiment."""
+    from .hyperparams import load_hyperparams
+
+    return load_hyperparams("sac", EXPERIMENTS[name])["env"]
+
+
+def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 0) -> dict[str, Any]:
+    """Train (optionally) and score one experiment; returns its JSON-ready record."""
+    from .catalog import make_policies, models_dir
+    from .learned import load_agent
+    from .training import Trainer, resolve_config
+
+    key = EXPERIMENTS[name]
+    hp = resolve_config("sac", key.split(":")[0], key=None if key.startswith("suspension_gym/") else key)
+    env_id, kwargs = hp["env"], dict(hp.get("env_kwargs") or {})
+    run_dir = runs / f"sac_{name}_s{seed}"
+    t0 = time.time()
+    if train:
+        trainer = Trainer("sac", hp, run_dir, seed, command=f"benchmarks --train ({name})",
+                          progress=sys.stderr.isatty())
+        trainer.setup(resume=(run_dir / "config.json").is_file())
+        trainer.learn()
+    if not (run_dir / "model.zip").is_file():
+        shipped = models_dir() / env_id.split("/")[-1] / name
+        run_dir = shipped if (shipped / "model.zip").is_file() else run_dir
+    task_kwargs = {k: v for k, v in kwargs.items() if k not in ("observations", "full_state")}
+    baselines = NONLINEAR_BASELINES if "effects" in task_kwargs else BASELINES
+    policies = make_policies(",".join(baselines), env_id, task_kwargs)
+    record: dict[str, Any] = {"env_id": env_id, "env_kwargs": task_kwargs, "n_test": n_test, "policies": {}}
+    if (run_dir / "model.zip").is_file():
+        for label, file in (("agent", None), ("agent-best", "best_model.zip")):
+            if file is None or (run_dir / file).is_file():
+                agent = load_agent(run_dir if file is None else run_dir / file, name=label)
+                if file is not None:
+                    _best_stats(agent, run_dir)
+                policies.append(agent)
+        log = run_dir / "train_log.json"
+        record["training"] = json.loads(log.read_text()) if log.is_file() else None
+        record["run_dir"] = str(run_dir)
+    for p in policies:
+        record["policies"][p.name] = score(env_id, p, task_kwargs, n_test)
+        record["policies"][p.name]["details"] = repr(p)
+    record["wall_time_s"] = time.time() - t0
+    record["claims"] = claims(name, record)
+    return record
+
+
+def ship(run_dir: Path, dest: Path, best: bool = True) -> Path:
+    """Copy a run's model (the best periodic evaluation by default) into ``dest`` for shipping.
+
+    Only what :func:`~.learned.load_agent` needs plus the provenance: ``model.zip``,
+    ``obs_stats.json``, ``config.json``, ``train_log.json``, ``evaluations.json``, ``command.txt``.
+    """
+    import shutil
+
+    from ..envs.io import write_json_atomic
+
+    dest.mkdir(parents=True, exist_ok=True)
+    model, stats = "model.zip", "obs_stats.json"
+    if best and (run_dir / "best_model.zip").is_file():
+        model, stats = "best_model.zip", "best_obs_stats.json"
+    shutil.copyfile(run_dir / model, dest / "model.zip")
+    if (run_dir / stats).is_file():
+        shutil.copyfile(run_dir / stats, dest / "obs_stats.json")
+    for name in ("config.json", "train_log.json", "evaluations.json", "command.txt"):
+        if (run_dir / name).is_file():
+            shutil.copyfile(run_dir / name, dest / name)
+    cfg = json.loads((dest / "config.json").read_text())
+    cfg["shipped_from"] = {"model": model, "run": run_dir.name}
+    write_json_atomic(dest / "config.json", cfg)
+    return dest
+
+
+def _best_stats(agent, run_dir: Path) -> None:
+    stats = run_dir / "best_obs_stats.json"
+    if stats.is_file():
+        s = json.loads(stats.read_text())
+        agent.obs_mean, agent.obs_var = np.asarray(s["mean"]), np.asarray(s["var"])
+
+
+def _m(record: dict, policy: str, metric: str) -> float:
+    p = record["policies"].get(policy)
+    return float("nan") if p is None or metric not in p else float(p[metric]["mean"])
+
+
+def claims(name: str, rec: dict) -> dict[str, Any]:
+    """The issue's numbers for one experiment (NaN where a policy is missing)."""
+    out: dict[str, Any] = {}
+    for agent in ("agent", "agent-best"):
+        if agent not in rec["policies"]:
+            continue
+        r = {p: _m(rec, p, "reward") for p in rec["policies"]}
+        gain = r["lqr"] - r["passive"]
+        c = {"lqr_gain_recovered": (r[agent] - r["passive"]) / gain if gain else float("nan"),
+             "reward_minus_lqr": r[agent] - r["lqr"]}
+        aw, tl = _m(rec, agent, "a_w_rms"), _m(rec, agent, "tire_load_ratio_rms")
+        for ref in ("passive", "optimised-passive", "optimised-passive-road-holding"):
+            c[f"a_w_vs_{ref}"] = aw / _m(rec, ref, "a_w_rms") - 1
+            c[f"tire_load_vs_{ref}"] = tl / _m(rec, ref, "tire_load_ratio_rms") - 1
+        if name.startswith("halfcar"):
+            rear = "a_w_rms_seat_acc_rear"
+            c["rear_seat_a_w_vs_passive"] = _m(rec, agent, rear) / _m(rec, "passive", rear) - 1
+        out[agent] = c
+    return out
+
+
+def ev_recovery(results: dict[str, Any]) -> dict[str, float]:
+    """Share of the EV conversion's rear-seat comfort loss (EV vs ICE passive) an agent recovers."""
+    if not {"halfcar_ice", "halfcar_ev"} <= set(results):
+        return {}
+    rear = "a_w_rms_seat_acc_rear"
+    ice, ev = results["halfcar_ice"], results["halfcar_ev"]
+    loss = _m(ev, "passive", rear) - _m(ice, "passive", rear)
+    out = {"ev_comfort_loss_m_s2": loss}
+    for agent in ("agent", "agent-best", "lqr"):
+        if agent in ev["policies"]:
+            gain = _m(ev, "passive", rear) - _m(ev, agent, rear)
+            out[f"{agent}_recovered"] = gain / loss if loss else float("nan")
+    return out
+
+
+def markdown(results: dict[str, Any]) -> str:
+    """Tables of the benchmark (reward, a_w, tyre load per policy and experiment)."""
+    lines = ["# Agent benchmark (held-out test episodes)", ""]
+    for name, rec in results.items():
+        if not isinstance(rec, dict) or "policies" not in rec:
+            continue
+        lines += [f"## {name}: {rec['env_id']} {rec['env_kwargs'] or ''}", "",
+                  f"{rec['n_test']} test episodes; mean ± 95 % half-width.", "",
+                  "| policy | reward | a_w RMS [m/s^2] | RMS tyre-load ratio | max travel [m] | terminated |",
+                  "|---|---|---|---|---|---|"]
+        for p, s in rec["policies"].items():
+            cells = []
+            for k in ("reward", "a_w_rms", "tire_load_ratio_rms", "max_travel"):
+                v = s.get(k)
+                half = None if v is None else 0.5 * (v["ci_high"] - v["ci_low"])
+                cells.append("n/a" if v is None else f"{v['mean']:.4g} ±{half:.2g}")
+            lines.append(f"| {p} | " + " | ".join(cells) + f" | {100 * s['terminated']:.0f} % |")
+        for agent, c in rec.get("claims", {}).items():
+            lines += ["", f"**{agent}**: " + ", ".join(f"{k} = {100 * v:+.1f} %" if "minus" not in k else
+                                                       f"{k} = {v:+.1f}" for k, v in c.items())]
+        if rec.get("training"):
+            t = rec["training"]
+            lines += ["", f"training: {t['timesteps']} steps, {t['wall_time_s'] / 60:.1f} min "
+                      f"({t['steps_per_s']:.0f} steps/s), seed {t['seed']}"]
+        lines.append("")
+    if results.get("ev_recovery"):
+        ev = results["ev_recovery"]
+        lines += ["## EV conversion", "", ", ".join(f"{k} = {v:.3g}" for k, v in ev.items()), ""]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from ..envs.io import write_json_atomic, write_text_atomic
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="benchmark_results")
+    parser.add_argument("--runs", default="runs", help="run directories (trained into with --train)")
+    parser.add_argument("--train", action="store_true", help="train the agents first")
+    parser.add_argument("--only", default=",".join(EXPERIMENTS), help="comma-separated experiments")
+    parser.add_argument("--test-episodes", type=int, default=64)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--ship", action="store_true",
+                        help="copy each trained agent (best evaluation) to agents/models/<env>/<experiment>")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    for name in [n.strip() for n in args.only.split(",") if n.strip()]:
+        if name not in EXPERIMENTS:
+            raise SystemExit(f"unknown experiment {name!r}; valid: {', '.join(EXPERIMENTS)}")
+        if args.ship:
+            from .catalog import models_dir
+
+            env_id = resolve_env(name)
+            ship(Path(args.runs) / f"sac_{name}_s{args.seed}", models_dir() / env_id.split("/")[-1] / name)
+            continue
+        record = run_experiment(name, Path(args.runs), args.train, args.test_episodes, args.seed)
+        # One file per experiment, so experiments can run as parallel processes.
+        write_json_atomic(out / "experiments" / f"{name}.json", record)
+        print(markdown({name: record}))
+    results = {p.stem: json.loads(p.read_text()) for p in sorted((out / "experiments").glob("*.json"))}
+    results["ev_recovery"] = ev_recovery(results)
+    write_json_atomic(out / "benchmark.json", results)
+    write_text_atomic(out / "benchmark.md", markdown(results))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,96 @@
+"""Policies by name, as the ``evaluate`` and ``demo`` commands accept them.
+
+=================================  ===========================================================
+name                               policy
+=================================  ===========================================================
+``passive``                        the vehicle's own spring and damper, actuator off
+``optimised-passive``              damping minimising the env's reward (frequency response,
+                                   or simulation for nonlinear models)
+``optimised-passive-comfort``      damping minimising RMS a_w
+``optimised-passive-road-holding`` damping minimising the RMS dynamic tyre-load ratio
+``skyhook`` / ``groundhook`` /     hook laws with tuned gains (strut damping tuned too)
+``hybrid``
+``lqr``                            sampled-data LQR of the env's objective (clipped to the
+                                   actuator: force limit or semi-active dissipativity)
+a run directory / ``model.zip``    a trained agent (:func:`~.learned.load_agent`)
+``shipped``                        the agents shipped for this env id (``agents/models``)
+=================================  ===========================================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from .policy import Policy, passive_policy
+
+BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
+             "skyhook", "groundhook", "hybrid", "lqr")
+"""Baseline names accepted by :func:`make_policy`."""
+_TARGETS = {"optimised-passive": "reward", "optimised-passive-comfort": "comfort",
+            "optimised-passive-road-holding": "road_holding"}
+
+
+def models_dir() -> Path:
+    """Directory of the shipped trained models (``agents/models``)."""
+    return Path(__file__).resolve().parent / "models"
+
+
+def env_slug(env_id: str) -> str:
+    """``suspension_gym/QuarterCar-v0`` -> ``QuarterCar-v0`` (directory name of shipped models)."""
+    return env_id.split("/")[-1]
+
+
+def shipped_agents(env_id: str) -> list[Path]:
+    """Run directories of the shipped agents for ``env_id`` (sorted by name)."""
+    base = models_dir() / env_slug(env_id)
+    return sorted(p for p in base.iterdir() if (p / "model.zip").is_file()) if base.is_dir() else []
+
+
+def make_policy(name: str, env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> list[Policy]:
+    """The policy (or, for ``shipped``, policies) called ``name`` for ``env_id`` + ``env_kwargs``."""
+    from .baselines import LQRPolicy
+    from .learned import load_agent
+    from .tuning import optimise_env_passive, tune_hook
+
+    if name == "passive":
+        pol = passive_policy()
+        actuator = (env_kwargs or {}).get("actuator")
+        if actuator not in (None, "force") and not (isinstance(actuator, Mapping)
+                                                    and actuator.get("type", "force") == "force"):
+            pol.env_kwargs = {"actuator": "force"}  # the passive car is the one with its own damper
+        return [pol]
+    if name in _TARGETS:
+        kw = dict(env_kwargs or {})
+        if "actuator" in kw:
+            kw["actuator"] = "force"
+        return [optimise_env_passive(env_id, kw, _TARGETS[name])[1]]
+    if name in ("skyhook", "groundhook", "hybrid"):
+        return [tune_hook(env_id, name, env_kwargs)]
+    if name == "lqr":
+        return [LQRPolicy()]
+    if name == "shipped":
+        runs = shipped_agents(env_id)
+        if not runs:
+            raise ValueError(f"no shipped agents for {env_id} in {models_dir()}")
+        return [load_agent(r, name=f"agent-{r.name}") for r in runs]
+    path = Path(name)
+    if path.exists():
+        agent = load_agent(path)
+        if agent.env_id and agent.env_id != env_id:
+            raise ValueError(f"{name} was trained on {agent.env_id}, not {env_id}")
+        return [agent]
+    raise ValueError(f"unknown policy {name!r}: use one of {', '.join(BASELINES)}, 'shipped' "
+                     "or a run directory")
+
+
+def make_policies(names: str | list[str], env_id: str, env_kwargs: Mapping[str, Any] | None = None
+                  ) -> list[Policy]:
+    """Comma-separated (or listed) names -> policies, in order."""
+    items = [n.strip() for n in names.split(",")] if isinstance(names, str) else list(names)
+    out: list[Policy] = []
+    for n in items:
+        if n:
+            out.extend(make_policy(n, env_id, env_kwargs))
+    return out

@@ -1,0 +1,56 @@
+"""Evaluate the shipped trained agents against the baselines on the defaults, in minutes.
+
+Runs the standard suite (by default its first 3 seeds) on the environment's defaults with
+the passive vehicle, the optimised passive damper, skyhook, LQR and every agent shipped for
+that environment (agents/models/<env>/...), prints the overview table and writes
+results.json, results.md and the plots to --out. No training needed.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+DEMO_POLICIES = "passive,optimised-passive,skyhook,lqr"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--env", default="suspension_gym/QuarterCar-v0", help="environment id")
+    parser.add_argument("--out", default="demo_results", help="output directory (default demo_results)")
+    parser.add_argument("--seeds", type=int, default=3, help="seeds of the suite to use (default 3)")
+    parser.add_argument("--policies", default=DEMO_POLICIES, help=f"baselines (default {DEMO_POLICIES})")
+    parser.add_argument("--scenarios", default=None, help="comma-separated subset of the standard suite")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def run(args: argparse.Namespace) -> int:
+    import time
+
+    from .catalog import shipped_agents
+    from .evaluate_cmd import run_evaluation
+    from .report import overview_table
+
+    t0 = time.time()
+    names = args.policies
+    shipped = shipped_agents(args.env)
+    # Only agents trained on the defaults: variants (other effects, vehicles) need their own env.
+    defaults = [r for r in shipped if not _needs_kwargs(r)]
+    if defaults:
+        names += ",shipped" if len(defaults) == len(shipped) else "," + ",".join(str(r) for r in defaults)
+    else:
+        print(f"no shipped agents for {args.env}; evaluating the baselines only")
+    results = run_evaluation(args.env, names, args.out, scenarios=args.scenarios, seeds=args.seeds,
+                             progress=not args.no_progress)
+    print(overview_table(results))
+    print(f"\n{len(results['policies'])} policies x {len(results['scenarios'])} scenarios x "
+          f"{len(results['seeds'])} seeds in {time.time() - t0:.0f} s; wrote {args.out}/results.json, "
+          "results.md and the plots")
+    return 0
+
+
+def _needs_kwargs(run_dir) -> bool:
+    """Whether a shipped agent was trained with keywords that change the task (not the observations)."""
+    import json
+
+    cfg = json.loads((run_dir / "config.json").read_text())
+    task = {k: v for k, v in cfg.get("env_kwargs", {}).items() if k not in ("observations", "full_state")}
+    return bool(task)

@@ -1,0 +1,124 @@
+"""What the baselines read from an environment: its linear system, objective and state layout.
+
+Controllers designed here (LQR, tuned hooks, optimised passive damping) must solve *the
+environment's* problem, so everything is taken from a constructed environment rather than
+rebuilt: the simulator's linear system (vehicle plus the ISO 2631 weighting-filter states),
+the reward rows and weights (so the LQR objective is the reward's quadratic part, term by
+term), the normalising references and the observation names of ``full_state=True``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from .lqr import QuadraticObjective
+
+MERGED = ("reward", "termination", "actuator", "road")
+"""Option groups whose fields merge (a dataclass value is turned into its fields)."""
+QUADRATIC_TERMS = ("comfort", "road_holding", "effort")
+"""Reward terms that are quadratic in the simulator outputs (the travel term is not)."""
+
+
+def make_env(env_id: str, num_envs: int | None = None, **kwargs: Any):
+    """``gymnasium.make_vec`` (native vector env) or ``gymnasium.make`` when ``num_envs`` is None."""
+    import gymnasium as gym
+
+    import suspension_gym  # noqa: F401  (registers the ids)
+
+    if num_envs is None:
+        return gym.make(env_id, **kwargs)
+    return gym.make_vec(env_id, num_envs=num_envs, **kwargs)
+
+
+def core_of(env: Any):
+    """The batched core of a single, wrapped or vector suspension environment."""
+    for candidate in (env, getattr(env, "unwrapped", None)):
+        core = getattr(candidate, "core", None)
+        if core is not None:
+            return core
+    raise ValueError(f"{type(env).__name__} is not a suspension_gym environment")
+
+
+def system_of(env: Any):
+    """The simulator's linear system (``Simulator.system``: plant then weighting filters)."""
+    return core_of(env).asm.sim.system
+
+
+def reward_refs(env: Any) -> dict[str, float]:
+    """The normalisers the env resolved: ``{"comfort_ref": m/s^2, "road_holding_ref": -}``."""
+    asm = core_of(env).asm
+    return {"comfort_ref": float(asm.comfort_ref), "road_holding_ref": float(asm.road_holding_ref)}
+
+
+def objective_of(env: Any) -> QuadraticObjective:
+    """The quadratic part of the env's per-step cost (minus the reward) as output weights.
+
+    Read off the environment's own reward rows: each cost row is ``coef * y_o`` and enters
+    with weight ``w``, so output ``o`` gets ``w * coef^2`` [1/unit^2]. The travel penalty
+    (zero until the last ``travel_margin`` of the travel) and the termination and lift-off
+    penalties are not quadratic and are left out.
+    """
+    from ..envs.gym.layout import TERMS
+
+    core = core_of(env)
+    lay = core.layout
+    outputs = core.asm.sim.system.outputs
+    gy = lay.nx
+    rows = [TERMS.index(t) for t in QUADRATIC_TERMS]
+    weights: dict[str, float] = {}
+    for j, row in enumerate(range(lay.cost.start, lay.cost.stop)):
+        w = float(lay.term_weights[rows, j].sum())
+        coefs = lay.G[row, gy:gy + lay.ny]
+        for o in np.flatnonzero(coefs):
+            name = outputs[o]
+            weights[name] = weights.get(name, 0.0) + w * float(coefs[o]) ** 2
+    return QuadraticObjective({k: v for k, v in weights.items() if v > 0}, [0.0] * core.na)
+
+
+def state_indices(env: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Observation indices of the simulator states and of the road under each wheel.
+
+    Needs an environment made with ``full_state=True``; raises ``ValueError`` otherwise.
+    """
+    core = core_of(env)
+    names = list(core.layout.obs_names)
+    states = core.asm.sim.system.states
+    missing = [s for s in states if f"x_{s}" not in names]
+    if missing:
+        raise ValueError("this policy needs the environment's full state: make it with full_state=True")
+    x_idx = np.array([names.index(f"x_{s}") for s in states])
+    r_idx = np.array([names.index(r) for r in core.asm.model.road_inputs])
+    return x_idx, r_idx
+
+
+def actuator_info(env: Any) -> dict[str, Any]:
+    """``{"type": "force"|"semi_active", "max_force": N, "damping_range": (n_act, 2) N s/m}``."""
+    core = core_of(env)
+    act = core.options.actuator
+    rng = core.asm.damping_range
+    return {"type": act.type, "max_force": float(act.max_force),
+            "damping_range": None if rng is None else np.array(rng, dtype=float)}
+
+
+def road_distribution(env: Any) -> tuple[tuple[str, ...], tuple[float, float]]:
+    """(ISO classes, speed range [m/s]) the env draws its training episodes from."""
+    road = core_of(env).options.road
+    return tuple(road.iso_classes), tuple(road.speed)
+
+
+def merge_kwargs(*parts: Mapping[str, Any] | None) -> dict[str, Any]:
+    """Merge env keyword mappings left to right; nested mappings (``reward``...) merge too."""
+    out: dict[str, Any] = {}
+    for part in parts:
+        for key, value in (part or {}).items():
+            if dataclasses.is_dataclass(value) and not isinstance(value, type) and key in MERGED:
+                value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+            if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+                out[key] = {**out[key], **value}
+            else:
+                out[key] = value
+    return out

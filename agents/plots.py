@@ -1,0 +1,164 @@
+"""Evaluation plots (matplotlib, Agg backend, PNG next to ``results.json``)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .report import METRICS
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    """Write the figure to a temporary PNG and rename it (atomic), then close it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    tmp.replace(path)
+    _plt().close(fig)
+    return path
+
+
+def metric_bars(results: Mapping[str, Any], metric: str, out_dir: Path) -> Path:
+    """Grouped bars (scenarios x policies) of one metric with 95 % intervals."""
+    plt = _plt()
+    summary, policies, scenarios = results["summary"], results["policies"], results["scenarios"]
+    label, unit, _ = METRICS[metric]
+    width = 0.8 / max(len(policies), 1)
+    x = np.arange(len(scenarios))
+    fig, ax = plt.subplots(figsize=(max(8.0, 0.7 * len(scenarios) * max(1, len(policies) / 4)), 4.2))
+    for i, p in enumerate(policies):
+        s = [summary[p][sc][metric] for sc in scenarios]
+        mean = np.array([v["mean"] for v in s])
+        err = np.array([[v["mean"] - v["ci_low"] for v in s], [v["ci_high"] - v["mean"] for v in s]])
+        ax.bar(x + (i - (len(policies) - 1) / 2) * width, mean, width, yerr=err, capsize=2, label=p)
+    ax.set_xticks(x, scenarios, rotation=45, ha="right")
+    ax.set_ylabel(f"{label} [{unit}]")
+    ax.set_title(f"{results['env_id']}: {label} (mean, 95 % CI over seeds)")
+    ax.legend(fontsize=7, ncol=min(4, len(policies)))
+    ax.grid(axis="y", alpha=0.3)
+    return _save(fig, out_dir / f"bars_{metric}.png")
+
+
+def worst_obstacle(results: Mapping[str, Any], reference: str = "passive") -> str | None:
+    """Obstacle scenario with the largest VDV of ``reference`` (or of the first policy)."""
+    info = results["scenario_info"]
+    obstacles = [s for s in results["scenarios"] if info[s]["kind"] == "obstacle"]
+    if not obstacles:
+        return None
+    ref = reference if reference in results["policies"] else results["policies"][0]
+    return max(obstacles, key=lambda s: results["summary"][ref][s]["vdv"]["mean"])
+
+
+def time_histories(traces: Mapping[str, Any], scenario: str, out_dir: Path) -> Path | None:
+    """Weighted comfort signal, tyre-load ratio, deflection and force vs time (first seed)."""
+    if scenario not in traces:
+        return None
+    plt = _plt()
+    data = {k: v for k, v in traces[scenario].items() if not k.startswith("_")}
+    dt = traces[scenario]["_dt"]
+    first = next(iter(data.values()))
+    signals = [k for k in first if k.endswith("_w") or k.startswith(("tire_load_ratio", "susp_defl",
+                                                                       "actuator_force"))]
+    fig, axes = plt.subplots(len(signals), 1, figsize=(9, 1.8 * len(signals)), sharex=True, squeeze=False)
+    for ax, sig in zip(axes[:, 0], signals):
+        for p, tr in data.items():
+            y = tr[sig]
+            ax.plot(np.arange(y.size) * dt, y, lw=0.9, label=p)
+        ax.set_ylabel(sig, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, ncol=4)
+    axes[0, 0].set_title(f"{scenario}: time histories (first seed)")
+    axes[-1, 0].set_xlabel("time [s]")
+    return _save(fig, out_dir / f"time_history_{scenario}.png")
+
+
+def acceleration_psd(traces: Mapping[str, Any], scenario: str, out_dir: Path, weighting: str = "Wk"
+                     ) -> Path | None:
+    """Welch PSD of the unweighted comfort acceleration per policy, with |Wk|^2 for reference."""
+    from ..envs.comfort import analog_response, psd
+
+    if scenario not in traces:
+        return None
+    plt = _plt()
+    data = {k: v for k, v in traces[scenario].items() if not k.startswith("_")}
+    fs = 1.0 / traces[scenario]["_dt"]
+    first = next(iter(data.values()))
+    raw = [k for k in first if "acc" in k and not k.endswith("_w")]
+    if not raw:
+        return None
+    fig, axes = plt.subplots(1, len(raw), figsize=(6.5 * len(raw), 4), squeeze=False)
+    for ax, sig in zip(axes[0], raw):
+        for p, tr in data.items():
+            y = tr[sig][np.isfinite(tr[sig])]
+            if y.size < 64:
+                continue
+            f, s = psd(y, fs, nperseg=min(256, y.size))
+            ax.loglog(f[1:], s[1:], lw=1.0, label=p)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"PSD of {sig} [(m/s^2)^2/Hz]")
+        ax.grid(alpha=0.3, which="both")
+        tw = ax.twinx()
+        fw = np.geomspace(0.5, fs / 2, 200)
+        tw.semilogx(fw, np.abs(analog_response(fw, weighting)) ** 2, "k--", lw=0.8, label=f"|{weighting}|^2")
+        tw.set_ylabel(f"|{weighting}|^2 [-]")
+        ax.legend(fontsize=7)
+        ax.set_title(f"{scenario}: {sig}")
+    return _save(fig, out_dir / f"psd_{scenario}.png")
+
+
+def tradeoff(sweeps: Mapping[str, Mapping[str, Any]], results: Mapping[str, Any], out_dir: Path) -> Path:
+    """Comfort vs road holding: passive damping sweep per scenario, every controller a point."""
+    plt = _plt()
+    names = list(sweeps)
+    fig, axes = plt.subplots(1, len(names), figsize=(5.2 * len(names), 4.3), squeeze=False)
+    markers = "osD^v<>PX*hp"
+    for ax, sc in zip(axes[0], names):
+        sw = sweeps[sc]
+        ax.plot(sw["tire_load_rms"], sw["a_w_rms"], "k.-", lw=1, ms=4, label="passive sweep (simulated)")
+        if "frf_tire_load_rms" in sw:
+            ax.plot(sw["frf_tire_load_rms"], sw["frf_a_w_rms"], "k:", lw=1, label="passive sweep (FRF)")
+        for c, tl, aw in zip(sw["damping"][::4], sw["tire_load_rms"][::4], sw["a_w_rms"][::4]):
+            ax.annotate(f"{c:.0f}", (tl, aw), fontsize=6, alpha=0.7)
+        for i, p in enumerate(results["policies"]):
+            s = results["summary"][p][sc]
+            ax.errorbar(s["tire_load_rms"]["mean"], s["a_w_rms"]["mean"],
+                        xerr=[[s["tire_load_rms"]["mean"] - s["tire_load_rms"]["ci_low"]],
+                              [s["tire_load_rms"]["ci_high"] - s["tire_load_rms"]["mean"]]],
+                        yerr=[[s["a_w_rms"]["mean"] - s["a_w_rms"]["ci_low"]],
+                              [s["a_w_rms"]["ci_high"] - s["a_w_rms"]["mean"]]],
+                        fmt=markers[i % len(markers)], ms=6, capsize=2, label=p)
+        ax.set_xlabel("RMS dynamic tyre-load ratio [-]")
+        ax.set_ylabel("a_w RMS [m/s^2]")
+        ax.set_title(f"{sc} (damping in N s/m)")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    return _save(fig, out_dir / "tradeoff.png")
+
+
+def write_all(results: Mapping[str, Any], traces: Mapping[str, Any], sweeps: Mapping[str, Any] | None,
+              out_dir: str | Path, psd_scenario: str | None = None) -> list[Path]:
+    """Every plot of an evaluation; returns the files written."""
+    out_dir = Path(out_dir)
+    files = [metric_bars(results, m, out_dir) for m in METRICS]
+    worst = worst_obstacle(results)
+    if worst is not None:
+        files.append(time_histories(traces, worst, out_dir))
+    random = [s for s in results["scenarios"] if results["scenario_info"][s]["kind"] == "random"]
+    target = psd_scenario or (random[len(random) // 2] if random else None)
+    if target is not None:
+        files.append(acceleration_psd(traces, target, out_dir))
+    if sweeps:
+        files.append(tradeoff(sweeps, results, out_dir))
+    return [f for f in files if f is not None]

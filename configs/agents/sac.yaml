@@ -1,0 +1,131 @@
+# SAC hyperparameters, keyed by environment id (rl-baselines3-zoo layout) or by an
+# experiment name with an `env` entry. Run keys (n_timesteps, n_envs, normalize, env_kwargs,
+# eval_freq, eval_episodes, checkpoint_freq, policy) are documented in
+# suspension_gym.agents.hyperparams.RUN_KEYS; every other key is a keyword of
+# stable_baselines3.SAC and is checked against its signature.
+#
+# Training episodes do not end at the bump-stop limit (train_env_kwargs: termination
+# penalize): the travel term keeps growing past the limit instead, weighted 10x so that
+# it acts as a barrier. The default's per-step termination penalty (5 per remaining step)
+# makes single rewards of -5000 that swamp the critic; with it SAC stalls at ~35 % of the
+# LQR gain, without it it passes 75-90 % within 20k steps. Without the 10x weight the half
+# car learns to run into the limit. Evaluation always uses the task itself (env_kwargs).
+#
+# Observations: the default sensors plus three signals a production system estimates
+# online - tyre deflection (from the wheel accelerometer and strut sensors), body velocity
+# (integrated accelerometer) and the Wk-weighted body acceleration (the ISO filter applied
+# to the accelerometer). With them a memoryless policy can reach 99 % of the LQR's
+# improvement (static output-feedback bound, see agents/benchmarks.py); without them 87 %.
+suspension_gym/QuarterCar-v0:
+  n_timesteps: 200000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+  learning_rate: lin_0.001
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  # A linear actor (the LQR is linear in these signals) and a small critic learn fastest.
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
+  eval_freq: 10000
+  eval_episodes: 16
+  checkpoint_freq: 50000
+
+# Issue 4 result 2: the same car with nonlinear effects, where LQR is no longer optimal. The
+# force is limited to 1000 N and 20 kN/s, soft bump stops engage after 50 mm of travel (the
+# episode ends at 80 mm) and the tyre can leave the road.
+QuarterCar-v0-limits:
+  env: suspension_gym/QuarterCar-v0
+  n_timesteps: 200000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    effects:
+      actuator_limits: {max_force: 1000.0, max_rate: 20000.0}
+      bump_stop: {clearance: 0.05, stiffness: 100000.0}
+      tire_liftoff: {}
+    termination: {travel_limit: 0.08}
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+  learning_rate: 0.001
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
+  eval_freq: 20000
+  eval_episodes: 16
+  checkpoint_freq: 50000
+
+# Issue 4 result 3: the seed 001 half car. HalfCar-v0's default vehicle is the EV conversion
+# (seed001_ev); this key trains the unconverted car for the comparison.
+suspension_gym/HalfCar-v0:
+  n_timesteps: 150000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs:
+    observations: [seat_acc_front, seat_acc_rear, body_acc_front, body_acc_rear, wheel_acc_front,
+                   wheel_acc_rear, susp_defl_front, susp_defl_rear, susp_vel_front, susp_vel_rear,
+                   tire_defl_front, tire_defl_rear, seat_acc_front_w, seat_acc_rear_w, speed]
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+  learning_rate: 0.0003
+  buffer_size: 150000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  # A linear actor drove the half car into the bump stops (a statically unstable gain
+  # pair); the MLP actor with the SB3 default learning rate learns to stay off them.
+  policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
+  eval_freq: 25000
+  eval_episodes: 16
+  checkpoint_freq: 50000
+
+HalfCar-v0-ice:
+  env: suspension_gym/HalfCar-v0
+  n_timesteps: 150000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs:
+    vehicle: seed001_ice
+    observations: [seat_acc_front, seat_acc_rear, body_acc_front, body_acc_rear, wheel_acc_front,
+                   wheel_acc_rear, susp_defl_front, susp_defl_rear, susp_vel_front, susp_vel_rear,
+                   tire_defl_front, tire_defl_rear, seat_acc_front_w, seat_acc_rear_w, speed]
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+  learning_rate: 0.0003
+  buffer_size: 150000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  # A linear actor drove the half car into the bump stops (a statically unstable gain
+  # pair); the MLP actor with the SB3 default learning rate learns to stay off them.
+  policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
+  eval_freq: 25000
+  eval_episodes: 16
+  checkpoint_freq: 50000

@@ -1,0 +1,243 @@
+"""Attribution: fit candidate explanations on the fit logs, judge them on the holdout logs.
+
+A fit minimises the mean squared channel NRMSE on the fit logs (each channel normalised by
+its RMS, so no unit dominates) with :func:`scipy.optimize.least_squares` in log-parameter
+space within the candidate's bounds, after a coarse grid of starts (bump-stop clearance,
+friction level, lag time constant and mount are multimodal). The holdout logs never enter a
+fit; they only score it.
+
+The stepwise selection built on these fits is in :mod:`.selection`; its thresholds are the
+:class:`SelectionRules` here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..config import Vehicle
+from .candidates import Candidate
+from .dataset import LogSet
+from .gap import noise_floor
+from .replay import rk4_step
+
+PENALTY_J = 100.0
+"""Objective returned for parameter values the model rejects or that diverge."""
+
+
+@dataclass(frozen=True)
+class SelectionRules:
+    """Thresholds of the stepwise selection (all relative to the noise floor ``Jn``)."""
+
+    excess_fraction: float = 0.05
+    """Share of the gap above noise a new candidate must remove."""
+    noise_fraction: float = 0.05
+    """Improvement required in units of the noise floor ``Jn``."""
+    param_penalty: float = 0.02
+    """Extra improvement required per fitted parameter, in units of ``Jn``."""
+    min_relative: float = 0.01
+    """Improvement required as a fraction of the current ``J`` (guards ``Jn`` near 0)."""
+    gap_margin: float = 0.10
+    """``J <= (1 + gap_margin) Jn`` counts as no gap left."""
+    max_effects: int = 3
+    """Most candidates selected together."""
+    top_k: int = 4
+    """Candidates tried on top of a selection."""
+    screen_fraction: float = 0.05
+    """Candidates whose score test is below this fraction of the best one are not fitted."""
+    max_nfev: int = 25
+    """Function evaluations of one local fit (Jacobian evaluations excluded)."""
+    joint_nfev: int = 12
+    """Function evaluations of a joint refit that starts near its optimum."""
+
+    def threshold(self, j_cur: float, j_noise: float, k: int) -> float:
+        """Holdout improvement a candidate with ``k`` parameters must exceed."""
+        return max(self.excess_fraction * max(j_cur - j_noise, 0.0) + (self.noise_fraction
+                   + self.param_penalty * k) * j_noise, self.min_relative * j_cur)
+
+    def gap_left(self, j_cur: float, j_noise: float) -> bool:
+        return j_cur > (1.0 + self.gap_margin) * j_noise
+
+
+@dataclass(frozen=True)
+class Term:
+    """A candidate with parameter values."""
+
+    candidate: Candidate
+    values: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.candidate.name
+
+
+@dataclass(frozen=True)
+class Scored:
+    """An explanation (list of terms) with its fit and holdout gaps."""
+
+    terms: list[Term]
+    j_fit: float
+    j_holdout: float
+    gap_holdout: dict
+    gap_fit: dict
+    noise: dict
+    """Noise floor estimated from this explanation's holdout residual (an upper bound)."""
+    evaluations: int = 0
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(t.name for t in self.terms)
+
+    @property
+    def n_params(self) -> int:
+        return sum(t.candidate.n_params for t in self.terms)
+
+
+class Attributor:
+    """Fits and scores explanations of the gap between ``nominal`` and the logs."""
+
+    def __init__(self, nominal: Vehicle, fit: LogSet, holdout: LogSet, rules: SelectionRules | None = None,
+                 progress: Any = None) -> None:
+        self.nominal = nominal
+        self.fit_set = fit
+        self.holdout = holdout
+        self.rules = rules or SelectionRules()
+        self.progress = progress
+        self.evaluations = 0
+
+    # --- building blocks -------------------------------------------------------------
+    def compose(self, terms: list[Term]) -> tuple[Vehicle, float]:
+        vehicle, gain = self.nominal, 1.0
+        for t in terms:
+            vehicle, gain = t.candidate.apply(vehicle, gain, t.values, self.nominal)
+        return vehicle, gain
+
+    def _step(self, terms: list[Term]) -> float | None:
+        stiff = [Term(t.candidate, t.candidate.stiff_values(t.values)) for t in terms]
+        try:
+            vehicle, _ = self.compose(stiff)
+        except ValueError:
+            vehicle, _ = self.compose(terms)
+        if vehicle.build().is_linear:
+            return None
+        return rk4_step(vehicle)
+
+    def _objective(self, terms: list[Term], logset: LogSet, max_step: float | None) -> np.ndarray | None:
+        self.evaluations += 1
+        try:
+            vehicle, gain = self.compose(terms)
+            # A trial far outside the step the RK4 was sized for may diverge; that is caught
+            # below (non-finite residual -> penalty), so numpy's overflow warnings are noise.
+            with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+                replay = logset.predict(vehicle, gain, max_step=max_step)
+        except ValueError:
+            return None
+        r = logset.objective(replay)
+        return r if np.all(np.isfinite(r)) and float(r @ r) < PENALTY_J else None
+
+    def score_holdout(self, terms: list[Term], max_step: float | None = None) -> tuple[float, dict, dict]:
+        """Holdout ``J``, gap and residual noise estimate of an explanation."""
+        vehicle, gain = self.compose(terms)
+        replay = self.holdout.predict(vehicle, gain, max_step=max_step)
+        gap = self.holdout.gap(replay)
+        return gap["overall"] ** 2, gap, noise_floor(self.holdout.residuals(replay), self.holdout.measured)
+
+    # --- fitting -----------------------------------------------------------------------
+    def fit(self, terms: list[Term], grid_for: str | None = None, free: set[str] | None = None,
+            max_nfev: int | None = None) -> Scored:
+        """Fit the parameters of ``terms`` on the fit logs, then score on the holdout logs.
+
+        ``grid_for`` names a term whose coarse grid is tried as extra starts (besides the
+        current values); ``free`` names the terms whose parameters are fitted (default all;
+        the others keep their values).
+        """
+        max_nfev = self.rules.max_nfev if max_nfev is None else max_nfev
+        start_evals = self.evaluations
+        terms = [Term(t.candidate, dict(t.values)) for t in terms]
+        specs = [(i, s) for i, t in enumerate(terms) for s in t.candidate.specs
+                 if free is None or t.name in free]
+
+        def unpack(theta: np.ndarray) -> list[Term]:
+            values = [dict(t.values) for t in terms]
+            for (i, s), th in zip(specs, theta):
+                values[i][s.name] = float(np.exp(th))
+            return [Term(t.candidate, v) for t, v in zip(terms, values)]
+
+        starts = [terms]
+        if grid_for is not None:
+            k = next(i for i, t in enumerate(terms) if t.name == grid_for)
+            grid = [g for g in terms[k].candidate.starts() if g != terms[k].values]
+            starts += [[*terms[:k], Term(terms[k].candidate, {**terms[k].values, **g}), *terms[k + 1:]]
+                       for g in grid]
+        best, best_j, n_res = None, math.inf, None
+        for st in starts:
+            r = self._objective(st, self.fit_set, self._step(st))
+            if r is not None:
+                n_res = r.size
+                if float(r @ r) < best_j:
+                    best, best_j = st, float(r @ r)
+        if best is None:
+            raise ValueError(f"no valid start for {[t.name for t in terms]}")
+        # RK4 step sized once at the best start: a fixed integration error keeps the
+        # objective smooth for the finite-difference Jacobian.
+        max_step = self._step(best)
+        theta0 = np.array([math.log(best[i].values[s.name]) for i, s in specs])
+        best_theta = theta0
+        if specs:
+            lo = np.array([math.log(s.lower) for _, s in specs])
+            hi = np.array([math.log(s.upper) for _, s in specs])
+            terms = best
+
+            def fun(theta: np.ndarray) -> np.ndarray:
+                r = self._objective(unpack(theta), self.fit_set, max_step)
+                return np.full(n_res, math.sqrt(PENALTY_J / n_res)) if r is None else r
+
+            sol = least_squares(fun, np.clip(theta0, lo + 1e-9, hi - 1e-9), bounds=(lo, hi), method="trf",
+                                diff_step=1e-3, x_scale=1.0, xtol=1e-4, ftol=1e-6, gtol=1e-10,
+                                max_nfev=max_nfev)
+            if 2 * sol.cost < best_j:
+                best_theta, best_j = sol.x, 2 * float(sol.cost)
+            fitted = unpack(best_theta)
+        else:
+            fitted = best
+        vehicle, gain = self.compose(fitted)
+        gap_fit = self.fit_set.gap(self.fit_set.predict(vehicle, gain, max_step=max_step))
+        j_hold, gap_hold, noise = self.score_holdout(fitted, max_step)
+        return Scored(fitted, gap_fit["overall"] ** 2, j_hold, gap_hold, gap_fit, noise,
+                      self.evaluations - start_evals)
+
+    # --- selection helpers -------------------------------------------------------------
+    def screen(self, current: Scored, pool: list[str], by_name: dict[str, Scored]) -> dict[str, float]:
+        """How much of the current fit ``J`` each candidate of ``pool`` could remove.
+
+        Score test: with ``r`` the current residual and ``d`` the change of the replay when the
+        candidate is added (at its solo-fit values; parameter errors and gain at +10 %, their
+        local sensitivity), the best rescaling of ``d`` removes ``(r.d)^2 / (d.d)`` of ``r.r``.
+        One replay per candidate instead of a fit.
+        """
+        base = self._objective(current.terms, self.fit_set, self._step(current.terms))
+        scores = {}
+        for n in pool:
+            solo = by_name[n].terms[0]
+            values = dict(solo.values)
+            if solo.candidate.kind != "effect":
+                values = {s.name: 1.1 * s.grid[0] for s in solo.candidate.specs}
+            terms = [*current.terms, Term(solo.candidate, values)]
+            r = self._objective(terms, self.fit_set, self._step(terms))
+            if base is None or r is None:
+                scores[n] = 0.0
+                continue
+            d = r - base
+            dd = float(d @ d)
+            scores[n] = float(base @ d) ** 2 / dd if dd > 0 else 0.0
+        return scores
+
+    def tick(self, label: str) -> None:
+        """Advance the progress bar by one fit, labelled."""
+        if self.progress is not None:
+            self.progress.set_postfix_str(label, refresh=False)
+            self.progress.update(1)

@@ -1,0 +1,154 @@
+"""The diagnosis pipeline: read logs, replay, localise, attribute, assemble the report.
+
+:func:`diagnose` does everything but writing; :func:`~.report.write_report` writes the
+outputs. All logs are validated before any work starts, so a bad log costs nothing and
+leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..config import Vehicle
+from .attribution import Attributor, Scored, SelectionRules
+from .candidates import CANDIDATE_NAMES, build_candidates
+from .dataset import LogSet
+from .gap import gap_dict, noise_floor
+from .localize import bands, regimes, windows
+from .logs import MeasuredLog, check_compatible, read_log
+from .replay import Replay
+from .selection import select
+
+UNIT_RATIO_LIMIT = 30.0
+"""Measured-over-replayed RMS beyond which (or below its inverse) a channel's units are suspect."""
+
+
+@dataclass(frozen=True)
+class DiagnosisSettings:
+    """Options of one diagnosis."""
+
+    skip: float = 1.0
+    """Seconds excluded at the start of every log (unknown initial state) [s]."""
+    segment: float = 1.0
+    """Kept length of a segmented nonlinear replay [s]."""
+    warmup: float = 1.5
+    """Lead-in of each segment [s]."""
+    candidates: tuple[str, ...] | None = None
+    """Candidates to try (default: all that apply)."""
+    rules: SelectionRules = field(default_factory=SelectionRules)
+    """Selection thresholds."""
+
+
+@dataclass(frozen=True, eq=False)
+class Diagnosis:
+    """Everything a report needs."""
+
+    nominal: Vehicle
+    augmented: Vehicle
+    gain: float
+    fit: LogSet
+    holdout: LogSet
+    nominal_holdout: Replay
+    augmented_holdout: Replay
+    singles: list[Scored]
+    selected: Scored | None
+    steps: list[dict]
+    skipped: dict[str, str]
+    gap_before: dict
+    gap_after: dict
+    noise: dict
+    localization: dict[str, list]
+    """``{"bands", "regimes", "windows"}`` of :mod:`.localize` on the holdout logs."""
+    seconds: float
+    settings: DiagnosisSettings
+    evaluations: int = 0
+    """Replays run by the attribution."""
+
+
+def load_logs(fit_paths: list[str | os.PathLike], holdout_paths: list[str | os.PathLike]
+              ) -> tuple[list[MeasuredLog], list[MeasuredLog]]:
+    """Read and cross-check every log (raises before any work if one is bad)."""
+    if not fit_paths:
+        raise ValueError("no fit logs given (--fit)")
+    if not holdout_paths:
+        raise ValueError("no holdout logs given (--holdout)")
+    both = set(map(os.path.abspath, fit_paths)) & set(map(os.path.abspath, holdout_paths))
+    if both:
+        raise ValueError(f"{sorted(both)[0]}: a log cannot be both a fit and a holdout log")
+    fit = [read_log(p) for p in fit_paths]
+    hold = [read_log(p) for p in holdout_paths]
+    check_compatible(fit + hold)
+    return fit, hold
+
+
+def _check_units(logset: LogSet, replay: Replay) -> None:
+    for c in logset.channels:
+        for i, log in enumerate(logset.logs):
+            meas = logset.measured[c][i]
+            pred = logset.predicted(replay, c)[i]
+            rm, rp = float(np.sqrt(np.mean(meas ** 2))), float(np.sqrt(np.mean(pred ** 2)))
+            if rp > 0 and not (1 / UNIT_RATIO_LIMIT < rm / rp < UNIT_RATIO_LIMIT):
+                raise ValueError(f"{log.path}: column {c!r}: measured RMS {rm:.4g} is {rm / rp:.3g}x the "
+                                 f"nominal model's ({rp:.4g}); wrong units or wrong vehicle?")
+
+
+def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
+             settings: DiagnosisSettings | None = None, progress: bool = True) -> Diagnosis:
+    """Replay, localise and attribute the gap between the logs and their nominal vehicle."""
+    from tqdm.auto import tqdm
+
+    settings = settings or DiagnosisSettings()
+    t0 = time.perf_counter()
+    nominal = fit_logs[0].vehicle
+    channels = fit_logs[0].channels
+    kw = dict(skip=settings.skip, segment=settings.segment, warmup=settings.warmup)
+    fit, hold = LogSet(fit_logs, channels, **kw), LogSet(holdout_logs, channels, **kw)
+    nom_fit = fit.predict(nominal, mode="sequential")
+    nom_hold = hold.predict(nominal, mode="sequential")
+    _check_units(fit, nom_fit)
+    _check_units(hold, nom_hold)
+    gap_before = hold.gap(nom_hold)
+    noise = noise_floor(hold.residuals(nom_hold), hold.measured)
+    j0 = gap_before["overall"] ** 2
+    defl_name = "susp_defl" if "susp_defl" in nom_fit.names else "susp_defl_front"
+    deflection = np.concatenate(fit.predicted(nom_fit, defl_name))
+    has_force = all(log.has_force and np.any(log.force != 0) for log in fit_logs)
+    cands, skipped = build_candidates(nominal, deflection, has_force)
+    if settings.candidates is not None:
+        unknown = sorted(set(settings.candidates) - {c.name for c in cands} - set(skipped))
+        if unknown:
+            raise ValueError(f"unknown candidate(s) {unknown}; valid: {', '.join(CANDIDATE_NAMES)}")
+        cands = [c for c in cands if c.name in settings.candidates]
+    with tqdm(total=None, desc="diagnose", unit="fit", disable=not progress, leave=False) as bar:
+        attributor = Attributor(nominal, fit, hold, settings.rules, progress=bar)
+        singles, selected, steps, noise = select(attributor, cands, j0, noise)
+    if selected is None:
+        augmented, gain = nominal, 1.0
+        aug_hold, gap_after = nom_hold, gap_before
+    else:
+        augmented, gain = attributor.compose(selected.terms)
+        aug_hold = hold.predict(augmented, gain, mode="sequential")
+        gap_after = hold.gap(aug_hold)
+        # The selected model's residual bounds the sensor noise too (usually the tightest).
+        final = noise_floor(hold.residuals(aug_hold), hold.measured)["channels"]
+        noise = gap_dict({c: min(v, final[c]) for c, v in noise["channels"].items()})
+    localization = {"bands": bands(hold, nom_hold, aug_hold), "regimes": regimes(hold, nom_hold, aug_hold),
+                    "windows": windows(hold, nom_hold, aug_hold)}
+    return Diagnosis(
+        nominal=nominal, augmented=augmented, gain=gain, fit=fit, holdout=hold,
+        nominal_holdout=nom_hold, augmented_holdout=aug_hold, singles=singles, selected=selected,
+        steps=steps, skipped=skipped, gap_before=gap_before, gap_after=gap_after, noise=noise,
+        localization=localization, seconds=time.perf_counter() - t0, settings=settings,
+        evaluations=attributor.evaluations,
+    )
+
+
+def diagnose_files(fit_paths, holdout_paths, settings: DiagnosisSettings | None = None,
+                   progress: bool = True) -> Diagnosis:
+    """:func:`diagnose` on log files (all validated first)."""
+    fit, hold = load_logs(fit_paths, holdout_paths)
+    return diagnose(fit, hold, settings, progress)

@@ -1,0 +1,199 @@
+"""The diagnosis report: ``report.json``, ``report.md``, plots and ``augmented.yaml``.
+
+Every file is written atomically (temp + rename), and only after the whole diagnosis has
+succeeded, so a failed run leaves no partial report.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from pathlib import Path
+from typing import Any
+
+from .attribution import Scored
+from .diagnose import Diagnosis
+from .files import default_mode, write_json_atomic, write_text_atomic
+from .gap import shrink
+
+REPORT_VERSION = 1
+
+
+def _params(scored: Scored, diag: Diagnosis) -> list[dict[str, Any]]:
+    return [{"effect": t.name, "parameters": t.candidate.report(t.values, diag.nominal),
+             "units": {s.name: s.unit for s in t.candidate.specs}} for t in scored.terms]
+
+
+def build_report(diag: Diagnosis) -> dict[str, Any]:
+    """The JSON report (keys of issue 5 plus context)."""
+    rules = diag.settings.rules
+    j0, jn = diag.gap_before["overall"] ** 2, diag.noise["overall"] ** 2
+    candidates = []
+    for s in diag.singles:
+        term = _params(s, diag)[0]
+        improvement = j0 - s.j_holdout
+        candidates.append({
+            **term, "kind": s.terms[0].candidate.kind, "n_parameters": s.n_params,
+            "gap_after": s.gap_holdout, "fit_gap": s.gap_fit,
+            "shrink": shrink(diag.gap_before["overall"], s.gap_holdout["overall"]),
+            "supported": bool(rules.gap_left(j0, jn) and improvement > rules.threshold(j0, jn, s.n_params)),
+        })
+    selected = _params(diag.selected, diag) if diag.selected is not None else []
+    significant = rules.gap_left(j0, jn)
+    return {
+        "version": REPORT_VERSION,
+        "vehicle": {"model": diag.nominal.model, "name": diag.nominal.name,
+                    "parameters": dataclasses.asdict(diag.nominal.params),
+                    "known_effects": diag.nominal.effects.to_mapping()},
+        "logs": {"fit": [log.path for log in diag.fit.logs],
+                 "holdout": [log.path for log in diag.holdout.logs]},
+        "channels": list(diag.fit.channels),
+        "settings": {"skip_s": diag.settings.skip, "segment_s": diag.settings.segment,
+                     "warmup_s": diag.settings.warmup, "rules": dict(vars(rules))},
+        "gap_before": diag.gap_before,
+        "noise_floor": diag.noise,
+        "gap_significant": bool(significant),
+        "verdict": _verdict(diag, significant),
+        "localization": diag.localization,
+        "candidates": candidates,
+        "skipped_candidates": [{"effect": k, "reason": v} for k, v in diag.skipped.items()],
+        "selection_steps": diag.steps,
+        "selected": selected,
+        "gap_after": diag.gap_after,
+        "shrink": shrink(diag.gap_before["overall"], diag.gap_after["overall"]),
+        "fit_gap_after": diag.selected.gap_fit if diag.selected is not None else None,
+        "augmented": {"path": "augmented.yaml", "actuator_gain": diag.gain,
+                      "note": _gain_note(diag.gain)},
+        "timing_s": diag.seconds,
+        "replays": diag.evaluations,
+    }
+
+
+def _gain_note(gain: float) -> str:
+    if gain == 1.0:
+        return ""
+    return (f"multiply actuator commands by {gain:.4g}: the vehicle config has no actuator-gain "
+            f"field, so augmented.yaml cannot carry it")
+
+
+def _verdict(diag: Diagnosis, significant: bool) -> str:
+    b, n, a = diag.gap_before["overall"], diag.noise["overall"], diag.gap_after["overall"]
+    if not significant:
+        return f"no gap: the holdout NRMSE {b:.3g} is at the sensor-noise floor {n:.3g}"
+    if diag.selected is None:
+        return (f"gap {b:.3g} (noise floor {n:.3g}) that no candidate explains on the holdout data; "
+                f"the model lacks something outside the catalogue")
+    names = " + ".join(diag.selected.names)
+    return f"gap {b:.3g} -> {a:.3g} (noise floor {n:.3g}) explained by {names}"
+
+
+def _fmt(x: Any) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, float):
+        return f"{x:.4g}"
+    if isinstance(x, dict):
+        return ", ".join(f"{k}={_fmt(v)}" for k, v in x.items())
+    return str(x)
+
+
+def markdown(report: dict[str, Any]) -> str:
+    """Human-readable report (links the PNG plots written beside it)."""
+    chans = report["channels"]
+    lines = ["# Sim-to-real gap diagnosis", "",
+             f"**Verdict:** {report['verdict']}", "",
+             f"Vehicle `{report['vehicle']['name']}` ({report['vehicle']['model']}); "
+             f"fit logs: {', '.join(map(str, report['logs']['fit']))}; "
+             f"holdout logs: {', '.join(map(str, report['logs']['holdout']))}.", "",
+             "## Gap on the holdout logs (NRMSE)", "",
+             "| channel | before | noise floor | after |", "|---|---|---|---|"]
+    before, floor, after = report["gap_before"], report["noise_floor"], report["gap_after"]
+    for c in chans:
+        lines.append(f"| {c} | {_fmt(before['channels'][c])} | {_fmt(floor['channels'][c])} | "
+                     f"{_fmt(after['channels'][c])} |")
+    lines += [f"| **overall** | {_fmt(before['overall'])} | {_fmt(floor['overall'])} "
+              f"| {_fmt(after['overall'])} |", "",
+              f"Shrink: {100 * report['shrink']:.1f} %.", "", "## Selected explanation", ""]
+    if report["selected"]:
+        for s in report["selected"]:
+            lines.append(f"- `{s['effect']}`: {_fmt(s['parameters'])}")
+    else:
+        lines.append("- none")
+    if report["augmented"]["note"]:
+        lines += ["", f"Note: {report['augmented']['note']}."]
+    lines += ["", "Augmented vehicle: `augmented.yaml` (load with `load_vehicle`).", "",
+              "## Candidates alone (fitted on the fit logs, scored on the holdout logs)", "",
+              "| candidate | parameters | holdout gap | shrink | supported |", "|---|---|---|---|---|"]
+    for c in report["candidates"]:
+        lines.append(f"| {c['effect']} | {_fmt(c['parameters'])} | {_fmt(c['gap_after']['overall'])} | "
+                     f"{100 * c['shrink']:.1f} % | {'yes' if c['supported'] else 'no'} |")
+    for s in report["skipped_candidates"]:
+        lines.append(f"| {s['effect']} | skipped: {s['reason']} | - | - | - |")
+    lines += ["", "## Selection steps", "",
+              "| step | candidate | explanation | holdout J | change | required | accepted |",
+              "|---|---|---|---|---|---|---|"]
+    for st in report["selection_steps"]:
+        if st["step"] == "screen":
+            best = sorted(st["scores"].items(), key=lambda kv: -kv[1])[:3]
+            ranked = ", ".join(f"{k} ({v:.3g})" for k, v in best)
+            lines.append(f"| screen | {ranked} | {' + '.join(st['explanation'])} | - | - | - | - |")
+            continue
+        expl = " + ".join(st["explanation"]) or "nominal"
+        lines.append(f"| {st['step']} | {_fmt(st['candidate'])} | {expl} | "
+                     f"{_fmt(st['holdout_J'])} | {_fmt(st['improvement'])} | {_fmt(st['required'])} | "
+                     f"{'yes' if st['accepted'] else 'no'} |")
+    loc = report["localization"]
+    lines += ["", "## Where the gap lies", "", "### Frequency bands (largest residual share first)", "",
+              "![per-band gap](bands.png)", "",
+              "| band [Hz] | channel | gap before | gap after | residual share | road FRF ratio "
+              "| coherence |",
+              "|---|---|---|---|---|---|---|"]
+    rows = [(b, c, v) for b in loc["bands"] for c, v in b["channels"].items()]
+    rows.sort(key=lambda r: -r[2]["residual_share"])
+    for b, c, v in rows[:10]:
+        lines.append(f"| {b['center_hz']:.3g} | {c} | {_fmt(v['gap'])} | {_fmt(v['gap_after'])} | "
+                     f"{100 * v['residual_share']:.1f} % | {_fmt(v.get('road_frf_ratio'))} | "
+                     f"{_fmt(v.get('road_coherence'))} |")
+    lines += ["", "### Operating regimes", "", "![per-regime gap](regimes.png)", "",
+              "| regime | definition | time share | gap before | gap after | concentration |",
+              "|---|---|---|---|---|---|"]
+    for r in loc["regimes"]:
+        lines.append(f"| {r['regime']} | {r['definition']} | {100 * r['fraction']:.1f} % | "
+                     f"{_fmt(r['gap']['overall'])} | {_fmt(r['gap_after']['overall'])} | "
+                     f"{_fmt(r['concentration'])} |")
+    lines += ["", "### Worst time windows", "", "![worst windows](windows.png)", "",
+              "| log | start [s] | end [s] | gap before | gap after | residual share |",
+              "|---|---|---|---|---|---|"]
+    for w in loc["windows"]:
+        lines.append(f"| {w['log']} | {w['start']:.2f} | {w['end']:.2f} | {_fmt(w['gap']['overall'])} | "
+                     f"{_fmt(w['gap_after']['overall'])} | {100 * w['share']:.1f} % |")
+    lines += ["", f"Diagnosis time: {report['timing_s']:.1f} s ({report['replays']} replays).", ""]
+    return "\n".join(lines)
+
+
+def write_report(diag: Diagnosis, out_dir: str | os.PathLike) -> dict[str, Path]:
+    """Write ``report.json``, ``report.md``, the PNG plots and ``augmented.yaml`` into ``out_dir``."""
+    from .plots import plot_bands, plot_regimes, plot_windows
+
+    out = Path(out_dir)
+    report = build_report(diag)
+    paths = {"bands": plot_bands(report, out / "bands.png"),
+             "regimes": plot_regimes(report, out / "regimes.png"),
+             "windows": plot_windows(diag, report, out / "windows.png")}
+    described = diag.augmented.replace(
+        name=f"{diag.nominal.name}_augmented",
+        description=(f"{diag.nominal.name} with the explanation selected by suspension-gym diagnose "
+                     f"({', '.join(diag.selected.names) if diag.selected else 'none'}). "
+                     + _gain_note(diag.gain)).strip(),
+        source="suspension-gym diagnose: " + ", ".join(map(str, report["logs"]["holdout"])))
+    paths["augmented"] = described.save(out / "augmented.yaml")
+    # Vehicle.save keeps mkstemp's 0600; match the other report files.
+    os.chmod(paths["augmented"], default_mode())
+    paths["markdown"] = write_text_atomic(out / "report.md", markdown(report))
+    paths["json"] = write_json_atomic(out / "report.json", report)
+    return paths
+
+
+def summary_gap(gap: dict) -> str:
+    """One-line form of a gap dict."""
+    return ", ".join([f"overall {gap['overall']:.4g}", *(f"{k} {v:.4g}" for k, v in gap["channels"].items())])

@@ -1,0 +1,164 @@
+"""Stepwise selection of the explanation, judged on the holdout gap ``J`` against the noise ``Jn``.
+
+``J`` is the mean squared channel NRMSE on the holdout logs, ``Jn`` the same measure for sensor
+noise alone (:mod:`.gap`). A change is accepted only when the holdout improves by more than
+:meth:`SelectionRules.threshold`: a share of the gap above noise, a share of ``Jn`` plus a
+penalty per fitted parameter, and at least 1 % of ``J``.
+
+1. **Alone:** every candidate is fitted on the fit logs and scored on the holdout logs.
+2. **Forward:** the first term is the best solo candidate; later ones are ranked by a score
+   test on the current fit residual (a dominant first effect distorts the other solo fits),
+   the best few fitted on top of the current terms, the winner refitted jointly.
+3. **Backward:** a term whose removal (the rest refitted) the test does not reject is dropped,
+   so an early partial explanation is not kept once the true ones are in.
+4. **Pairs:** if a gap above noise remains, greedy search may have been misled by a first
+   step that mimics two effects at once (a tyre-stiffness error looks like heavier sprung and
+   unsprung masses). Every pair of candidates with linear dynamics is then fitted jointly,
+   which is cheap (exact replays), and the best pair replaces the selection if it explains the
+   holdout better at no more parameters; forward and backward steps then resume from it.
+
+Stops once ``J <= (1 + gap_margin) Jn``: what is left is noise.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+from .attribution import Attributor, Scored, Term
+from .candidates import Candidate, conflicts
+from .gap import gap_dict
+
+
+def _penalised(s: Scored, attributor: Attributor, j_noise: float) -> float:
+    return s.j_holdout + attributor.rules.param_penalty * j_noise * s.n_params
+
+
+def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_nominal: float,
+             j_noise: float, steps: list[dict]) -> Scored | None:
+    rules = att.rules
+    by_name = {s.names[0]: s for s in singles}
+    j_cur = j_nominal if current is None else current.j_holdout
+    while rules.gap_left(j_cur, j_noise) and (current is None or len(current.terms) < rules.max_effects):
+        chosen = () if current is None else current.names
+        pool = [s.names[0] for s in singles
+                if s.names[0] not in chosen and not any(conflicts(s.names[0], c) for c in chosen)]
+        if current is None:
+            trials = [by_name[n] for n in pool if by_name[n].j_holdout < j_nominal]
+        else:
+            scores = att.screen(current, pool, by_name)
+            steps.append({"step": "screen", "explanation": list(chosen), "scores": scores})
+            top = max(scores.values(), default=0.0)
+            ranked = [n for n in sorted(scores, key=lambda n: -scores[n])
+                      if scores[n] > rules.screen_fraction * top][:rules.top_k]
+            trials = []
+            for n in ranked:
+                att.tick(f"{'+'.join(chosen)}+{n}")
+                solo = by_name[n].terms[0]
+                trials.append(att.fit([*current.terms, Term(solo.candidate, dict(solo.values))],
+                                      grid_for=n, free={n}, max_nfev=rules.joint_nfev))
+        if not trials:
+            break
+        best = min(trials, key=lambda s: _penalised(s, att, j_noise))
+        if current is not None:
+            att.tick(f"joint {'+'.join(best.names)}")
+            joint = att.fit(best.terms, max_nfev=rules.joint_nfev)
+            best = joint if joint.j_fit <= best.j_fit else best
+        added = best.n_params - (current.n_params if current else 0)
+        need = rules.threshold(j_cur, j_noise, added)
+        gain = j_cur - best.j_holdout
+        accepted = gain > need
+        steps.append({"step": "add", "candidate": best.names[-1], "explanation": list(best.names),
+                      "holdout_J": best.j_holdout, "improvement": gain, "required": need,
+                      "accepted": bool(accepted)})
+        if not accepted:
+            break
+        current, j_cur = best, best.j_holdout
+    return current
+
+
+def _backward(att: Attributor, singles: list[Scored], current: Scored, j_noise: float,
+              steps: list[dict]) -> Scored:
+    by_name = {s.names[0]: s for s in singles}
+    changed = True
+    while changed and len(current.terms) > 1:
+        changed = False
+        for t in current.terms:
+            rest = [u for u in current.terms if u is not t]
+            if len(rest) == 1:
+                reduced = by_name[rest[0].name]  # the other term alone: already fitted
+            else:
+                att.tick(f"without {t.name}")
+                reduced = att.fit(rest, max_nfev=att.rules.joint_nfev)
+            need = att.rules.threshold(reduced.j_holdout, j_noise, t.candidate.n_params)
+            loss = reduced.j_holdout - current.j_holdout
+            keep = loss > need
+            steps.append({"step": "remove", "candidate": t.name, "explanation": list(reduced.names),
+                          "holdout_J": reduced.j_holdout, "improvement": loss, "required": need,
+                          "accepted": bool(not keep)})
+            if not keep:
+                current, changed = reduced, True
+                break
+    return current
+
+
+def _linear(att: Attributor, cand: Candidate) -> bool:
+    values = cand.starts()[0]
+    vehicle, _ = cand.apply(att.nominal, 1.0, values, att.nominal)
+    return vehicle.build().is_linear
+
+
+def _best_pair(att: Attributor, singles: list[Scored], j_noise: float, steps: list[dict]) -> Scored | None:
+    """The best jointly fitted pair of linear candidates whose members both pass the test."""
+    linear = [s for s in singles if _linear(att, s.terms[0].candidate)]
+    best = None
+    for a, b in itertools.combinations(linear, 2):
+        if conflicts(a.names[0], b.names[0]):
+            continue
+        att.tick(f"pair {a.names[0]}+{b.names[0]}")
+        pair = att.fit([Term(a.terms[0].candidate, dict(a.terms[0].values)),
+                        Term(b.terms[0].candidate, dict(b.terms[0].values))], max_nfev=att.rules.joint_nfev)
+        # Each member must be needed: the pair must beat either member alone by the threshold.
+        needed = all(alone.j_holdout - pair.j_holdout > att.rules.threshold(alone.j_holdout, j_noise, k)
+                     for alone, k in ((a, b.n_params), (b, a.n_params)))
+        if needed and (best is None or _penalised(pair, att, j_noise) < _penalised(best, att, j_noise)):
+            best = pair
+    if best is not None:
+        steps.append({"step": "pair", "candidate": "+".join(best.names), "explanation": list(best.names),
+                      "holdout_J": best.j_holdout, "improvement": None, "required": None, "accepted": True})
+    return best
+
+
+def select(att: Attributor, candidates: list[Candidate], j_nominal: float, noise: dict
+           ) -> tuple[list[Scored], Scored | None, list[dict], dict]:
+    """Fit every candidate alone, then select (see module docstring).
+
+    ``noise`` is the noise floor estimated from the nominal residual; every candidate's holdout
+    residual gives another upper bound, and the smallest per channel is used. Returns (every
+    candidate alone, best holdout first; the selected explanation or ``None``; the selection
+    steps; the noise floor).
+    """
+    rules = att.rules
+    singles = []
+    for cand in candidates:
+        att.tick(cand.name)
+        singles.append(att.fit([Term(cand, dict(cand.starts()[0]))], grid_for=cand.name))
+    singles.sort(key=lambda s: s.j_holdout)
+    noise = gap_dict({c: min([v, *(s.noise["channels"][c] for s in singles)])
+                      for c, v in noise["channels"].items()})
+    j_noise = noise["overall"] ** 2
+    steps: list[dict] = []
+    current = _forward(att, singles, None, j_nominal, j_noise, steps)
+    if current is not None and len(current.terms) > 1:
+        current = _backward(att, singles, current, j_noise, steps)
+    j_cur = j_nominal if current is None else current.j_holdout
+    if rules.gap_left(j_cur, j_noise) and rules.max_effects >= 2:
+        pair = _best_pair(att, singles, j_noise, steps)
+        if pair is not None and (current is None
+                                 or _penalised(pair, att, j_noise) < _penalised(current, att, j_noise)):
+            current = _forward(att, singles, pair, j_nominal, j_noise, steps)
+            current = _backward(att, singles, current, j_noise, steps)
+        else:
+            kept = list(current.names) if current else []
+            steps.append({"step": "pair", "candidate": None, "explanation": kept, "holdout_J": j_cur,
+                          "improvement": None, "required": None, "accepted": False})
+    return singles, current, steps, noise

@@ -1,0 +1,228 @@
+"""Assemble what an environment simulates: vehicle + effects + actuator -> model -> Simulator.
+
+The ISO 2631 weighting filters are carried as continuous-time states of the
+:class:`~suspension_gym.envs.sim.simulator.Simulator` (``weightings=``), so the weighted
+accelerations of the reward are exact state outputs, not post-processed signals.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..comfort import weighting_state_space
+from ..config import Vehicle, load_vehicle
+from ..physics.effects import ActuatorLag, ActuatorLimits, Effects
+from ..physics.network import VehicleModel
+from ..physics.statespace import StateSpace
+from ..roads import iso8608_psd
+from ..sim.simulator import Simulator
+from .config import EnvDefaults, EnvOptions
+
+REFERENCE_ROAD = ("C", 20.0)
+"""ISO 8608 class and speed [m/s] on which the passive vehicle defines the reward scales."""
+
+_DAMPING_FIELDS = {"quarter_car": ("damping",), "in_wheel_quarter_car": ("damping",),
+                   "half_car": ("front_damping", "rear_damping")}
+
+
+def weighting_filter(name: str) -> StateSpace:
+    """The comfort module's continuous-time weighting ``name`` as a named :class:`StateSpace`."""
+    w = weighting_state_space(name)
+    states = tuple(f"{w.weighting}_{i}" for i in range(w.n_states))
+    return StateSpace(np.array(w.A), np.array(w.B), np.array(w.C), np.array(w.D), states,
+                      ("acc",), ("acc_w",))
+
+
+def weighted_name(signal: str) -> str:
+    """Output name of the weighted version of acceleration output ``signal``."""
+    return f"{signal}_w"
+
+
+@dataclass(frozen=True, eq=False)
+class Assembly:
+    """The resolved plant of one environment (shared by all its vehicles)."""
+
+    nominal: Vehicle
+    """The vehicle as configured (``vehicle`` + ``effects``), passive."""
+    vehicle: Vehicle
+    """As simulated: actuator effects added, passive damping removed for semi-active."""
+    model: VehicleModel
+    sim: Simulator
+    comfort_outputs: tuple[str, ...]
+    """Weighted acceleration outputs of the comfort term, e.g. ``("body_acc_w",)``."""
+    corners: tuple[str, ...]
+    """Output suffix of each corner: ``("",)`` or ``("_front", "_rear")``."""
+    travel_limits: tuple[float, float]
+    """(compression, rebound) travel to the bump stops [m]."""
+    damping_range: np.ndarray | None
+    """(n_actuators, 2) semi-active damping range [N s/m], or None."""
+    comfort_ref: float
+    road_holding_ref: float
+    fast: bool
+    """True when one lifted linear map per step is exact (see :mod:`.plant`)."""
+
+
+def lifted_map_exact(sim: Simulator, max_force: float | None) -> bool:
+    """Whether the lifted linear step of ``sim`` equals :meth:`Simulator.step` for our commands.
+
+    It holds the command over the step, so there must be no delay line, no slew limit and no
+    saturation that commands can reach (``max_force`` None: semi-active, unbounded forces).
+    """
+    saturates = math.isfinite(sim._max_force) and (max_force is None or max_force > sim._max_force)
+    return (sim.method == "exact" and sim.n_history == 0 and not sim._discrete_rate
+            and not saturates)
+
+
+def simulated_vehicle(nominal: Vehicle, options: EnvOptions) -> Vehicle:
+    """``nominal`` with the actuator's effects; for semi-active, without its passive damper."""
+    act = options.actuator
+    extra = {}
+    if act.time_constant > 0 or act.delay > 0:
+        extra["actuator_lag"] = ActuatorLag(act.time_constant, act.delay)
+    if math.isfinite(act.max_rate):
+        extra["actuator_limits"] = ActuatorLimits(max_force=act.max_force, max_rate=act.max_rate)
+    vehicle = nominal.with_effects(Effects(**extra)) if extra else nominal
+    if act.type == "semi_active":
+        if vehicle.effects.damper_asymmetry is not None:
+            raise ValueError("actuator 'semi_active' replaces the passive damper; "
+                             "it cannot be combined with the damper_asymmetry effect")
+        zero = {f: 0.0 for f in _DAMPING_FIELDS[vehicle.model]}
+        vehicle = vehicle.replace(params=dataclasses.replace(vehicle.params, **zero))
+    return vehicle
+
+
+def make_simulator(vehicle: Vehicle, options: EnvOptions, substeps: int | None = None) -> Simulator:
+    filt = weighting_filter(options.reward.weighting)
+    weightings = {weighted_name(s): (s, filt) for s in options.reward.comfort_signals}
+    model = vehicle.build()
+    for s in options.reward.comfort_signals:
+        model.output_index(s)  # clear error for an unknown comfort signal
+    return Simulator(model, options.dt, substeps=substeps or options.substeps, weightings=weightings)
+
+
+@functools.lru_cache(maxsize=64)
+def passive_reference(nominal: Vehicle, weighting: str, signals: tuple[str, ...]
+                      ) -> tuple[float, float]:
+    """(RMS a_w [m/s^2], RMS tyre-load ratio [-]) of ``nominal`` on :data:`REFERENCE_ROAD`.
+
+    From the linear model's frequency response and the ISO 8608 PSD over its 0.011-2.83
+    cycles/m band; the rear wheel sees the front road delayed by ``wheelbase / speed``.
+    Averages of squares over the comfort signals and over the tyres.
+    """
+    road_class, speed = REFERENCE_ROAD
+    filt = weighting_filter(weighting)
+    model = nominal.build()
+    ss = model.state_space()
+    for s in signals:
+        ss = ss.series_filter(s, filt, weighted_name(s))
+    suffix = ("_front", "_rear") if model.n_road == 2 else ("",)
+    outputs = [weighted_name(s) for s in signals] + [f"tire_load_ratio{c}" for c in suffix]
+    f = np.geomspace(0.011 * speed, 2.83 * speed, 600)
+    frf = ss.select(outputs=outputs).road_frf(f)
+    psd = iso8608_psd(f / speed, road_class) / speed
+    ms = {}
+    for out in outputs:
+        h = sum(frf[f"{out}/{r}"] * np.exp(2j * np.pi * f * off / speed)
+                for r, off in zip(model.road_inputs, model.road_offsets))
+        ms[out] = float(np.trapezoid(np.abs(h) ** 2 * psd, f))
+    comfort = math.sqrt(np.mean([ms[weighted_name(s)] for s in signals]))
+    tyre = math.sqrt(np.mean([ms[f"tire_load_ratio{c}"] for c in suffix]))
+    return comfort, tyre
+
+
+def assemble(defaults: EnvDefaults, options: EnvOptions) -> Assembly:
+    """Resolve vehicle, effects, actuator, weighting and limits of an environment."""
+    nominal = load_vehicle(options.vehicle)
+    if options.effects is not None:
+        nominal = nominal.with_effects(options.effects)
+    vehicle = simulated_vehicle(nominal, options)
+    substeps = options.substeps
+    if options.domain_randomization:
+        check_randomization(vehicle, options.domain_randomization)
+        substeps = substeps or randomization_substeps(vehicle, options)
+    sim = make_simulator(vehicle, options, substeps)
+    model = sim.model
+    corners = ("_front", "_rear") if model.n_road == 2 else ("",)
+    term = options.termination
+    bump = vehicle.effects.bump_stop
+    if term.travel_limit is not None:
+        limits = (term.travel_limit, term.rebound_limit or term.travel_limit)
+    elif bump is not None:
+        limits = (bump.clearance, term.rebound_limit or bump.rebound_clearance)
+    else:
+        limits = (defaults.travel_limit, term.rebound_limit or defaults.travel_limit)
+    damping_range = None
+    if options.actuator.type == "semi_active":
+        passive = np.array([getattr(nominal.params, f) for f in _DAMPING_FIELDS[nominal.model]])
+        lo = options.actuator.min_damping
+        hi = options.actuator.max_damping
+        damping_range = np.stack([passive * 0.2 if lo is None else np.full_like(passive, lo),
+                                  passive * 2.5 if hi is None else np.full_like(passive, hi)], axis=1)
+        if np.any(damping_range[:, 0] > damping_range[:, 1]):
+            raise ValueError(f"semi-active damping range {damping_range.tolist()} is empty")
+    rw = options.reward
+    c_ref, t_ref = (rw.comfort_ref, rw.road_holding_ref)
+    if c_ref is None or t_ref is None:
+        auto = passive_reference(nominal, rw.weighting, rw.comfort_signals)
+        c_ref = c_ref or auto[0]
+        t_ref = t_ref or auto[1]
+    force = options.actuator.max_force if damping_range is None else None
+    return Assembly(nominal, vehicle, model, sim, tuple(weighted_name(s) for s in rw.comfort_signals),
+                    corners, limits, damping_range, c_ref, t_ref, lifted_map_exact(sim, force))
+
+
+# --- domain randomisation ----------------------------------------------------------------
+
+def _split(name: str) -> tuple[str | None, str]:
+    return tuple(name.split(".", 1)) if "." in name else (None, name)  # type: ignore[return-value]
+
+
+def check_randomization(vehicle: Vehicle, ranges) -> None:
+    """Reject names that are neither vehicle parameters nor parameters of an active effect."""
+    params = [f.name for f in dataclasses.fields(vehicle.params)]
+    for name, _, _ in ranges:
+        effect, param = _split(name)
+        if effect is None:
+            if param not in params:
+                raise ValueError(f"domain_randomization: unknown parameter {name!r}; valid: {params} "
+                                 "or '<effect>.<parameter>' of an active effect")
+            continue
+        obj = getattr(vehicle.effects, effect, None)
+        fields = [f.name for f in dataclasses.fields(obj)] if obj is not None else []
+        if param not in fields:
+            raise ValueError(f"domain_randomization: {name!r} is not a parameter of an active effect "
+                             f"(active: {list(vehicle.effects.active)})")
+
+
+def randomized_vehicle(vehicle: Vehicle, values: dict[str, float]) -> Vehicle:
+    """``vehicle`` with parameters set to ``values`` (names as in ``domain_randomization``)."""
+    direct = {k: v for k, v in values.items() if "." not in k}
+    out = vehicle.replace(params=dataclasses.replace(vehicle.params, **direct)) if direct else vehicle
+    by_effect: dict[str, dict[str, float]] = {}
+    for k, v in values.items():
+        if "." in k:
+            e, p = k.split(".", 1)
+            by_effect.setdefault(e, {})[p] = v
+    if by_effect:
+        changes = {e: dataclasses.replace(getattr(out.effects, e), **p) for e, p in by_effect.items()}
+        out = out.replace(effects=dataclasses.replace(out.effects, **changes))
+    return out
+
+
+def randomization_substeps(vehicle: Vehicle, options: EnvOptions) -> int:
+    """Substeps that keep RK4 stable over the whole randomisation box (exact path: the default).
+
+    Every randomised vehicle must share one physics step, because the road is sampled on it.
+    Each parameter at each end of its range (others nominal) and all-low / all-high are tried.
+    """
+    ranges = options.domain_randomization
+    corners = [{n: lo for n, lo, _ in ranges}, {n: hi for n, _, hi in ranges}]
+    corners += [{n: v} for n, lo, hi in ranges for v in (lo, hi)]
+    steps = [make_simulator(vehicle, options).substeps]
+    steps += [make_simulator(randomized_vehicle(vehicle, c), options).substeps for c in corners]
+    return max(steps)

@@ -1,0 +1,123 @@
+"""``SuspensionEnv``: the single Gymnasium environment, a :class:`BatchedSuspension` of one."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import ResetNeeded
+
+from .config import EnvDefaults, parse_options
+from .core import BatchedSuspension, StepResult
+from .episode_roads import EpisodeRoad
+
+_ROW0 = np.zeros(1, dtype=np.int64)
+
+
+def check_render_mode(render_mode: str | None) -> None:
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+
+
+def spaces_of(core: BatchedSuspension) -> tuple[spaces.Box, spaces.Box]:
+    """(action space, observation space) of one vehicle."""
+    lay = core.layout
+    action = spaces.Box(-1.0, 1.0, shape=(core.na,), dtype=np.float32)
+    observation = spaces.Box(lay.obs_low, lay.obs_high, dtype=np.float32)
+    return action, observation
+
+
+class SuspensionEnv(gym.Env[np.ndarray, np.ndarray]):
+    """Base of the suspension environments; see the registered subclasses for documentation."""
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 100}
+    defaults: ClassVar[EnvDefaults]
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        check_render_mode(render_mode)
+        options = parse_options(self.defaults, kwargs)
+        self.render_mode = render_mode
+        self.core = BatchedSuspension(self.defaults, options, 1, render=render_mode is not None)
+        self.action_space, self.observation_space = spaces_of(self.core)
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / options.dt)}
+        self._shape = (self.core.na,)
+        self._shape2 = (1, self.core.na)
+        self._ended = True
+        self._renderer = None
+        lay = self.core.layout
+        self._rec_rows = np.array(lay.rec_rows)
+        self._info_keys = ("reward_comfort", "reward_road_holding", "reward_effort", "reward_travel",
+                           "reward_liftoff", "reward_termination", "action_clipped", *lay.rec_names)
+
+    # --- description ---------------------------------------------------------------------
+    @property
+    def observation_names(self) -> tuple[str, ...]:
+        """Name of every observation element."""
+        return self.core.layout.obs_names
+
+    @property
+    def observation_units(self) -> tuple[str, ...]:
+        """SI unit of every observation element (``"speed"`` is m/s, non-negative)."""
+        return self.core.layout.obs_units
+
+    @property
+    def options(self):
+        """The validated keywords (:class:`~suspension_gym.envs.gym.config.EnvOptions`)."""
+        return self.core.options
+
+    def episode_road(self) -> EpisodeRoad:
+        """This episode's road, start and speed, rebuilt with the roads module."""
+        return self.core.episode_road(0)
+
+    # --- Gymnasium API -------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        if options:
+            raise ValueError(f"reset options are not supported, got {sorted(options)}; valid: []")
+        obs, info = self.core.reset(_ROW0, [self.np_random], self.core.tick)
+        self._ended = False
+        return obs[0], {k: v[0] for k, v in info.items()}
+
+    def step(self, action):
+        if self._ended:
+            raise ResetNeeded("the episode has ended (or never started): call reset() first")
+        a = np.array(action, dtype=np.float64, ndmin=2)
+        if a.shape != self._shape2:
+            raise ValueError(f"action must have shape {self._shape}, got {np.shape(action)}")
+        res = self.core.step(a)
+        terminated, truncated = bool(res.terminated[0]), bool(res.truncated[0])
+        self._ended = terminated or truncated
+        return res.obs[0], float(res.reward[0]), terminated, truncated, self._info(res)
+
+    def _info(self, res: StepResult) -> dict[str, Any]:
+        q = res.quad[:4, 0].tolist()
+        pen = res.penalties
+        values = [-q[0], -q[1], -q[2], -q[3],
+                  float(pen["liftoff"][0]) if pen else 0.0, float(pen["termination"][0]) if pen else 0.0,
+                  int(res.clipped[0]), *self.core.plant.out[self._rec_rows, 0].tolist()]
+        info: dict[str, Any] = dict(zip(self._info_keys, values))
+        if res.metrics is not None:
+            info["episode_metrics"] = {k: float(v[0]) for k, v in res.metrics.items()}
+        return info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        from .render import SideView
+
+        if self._renderer is None:
+            self._renderer = SideView(self.core)
+        return self._renderer.frame(0)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None  # matplotlib figures do not pickle; redrawn on demand
+        return state

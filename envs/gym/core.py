@@ -1,0 +1,391 @@
+"""``BatchedSuspension``: N vehicles, their episodes, observations, rewards and metrics.
+
+The single environment is this class with ``N = 1`` and the native vector environment is
+the same class with ``N`` vehicles, so both run identical code. Dynamics come from the
+:class:`~suspension_gym.envs.sim.simulator.Simulator` (through :mod:`.plant`); this module
+adds the task: actions to actuator inputs, the reward terms, termination, truncation,
+sensor noise and delay, road preview and the episode records behind the metrics.
+
+Randomness is drawn only at reset, from each vehicle's own generator and in a fixed order
+(road class, speed, road phases, obstacle, randomised parameters, sensor noise for the whole
+episode), so vehicle ``i`` of a batch reproduces a single environment seeded alike.
+
+Arrays are feature-major, ``(n_rows, N)``; a shared ``tick`` indexes the road ring and the
+time-major episode records, so every per-step access is a contiguous slice.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .assembly import assemble, make_simulator, randomized_vehicle
+from .config import EnvDefaults, EnvOptions
+from .episode_roads import GRID, EpisodeRoad, EpisodeRoads
+from .layout import TERMS, build_layout
+from .metrics import episode_metrics
+from .plant import LinearPlant, SimulatorPlant, equilibrium_map, initial_block, matmul_columns
+from .road_ring import RoadRing
+
+
+@dataclass(slots=True)
+class StepResult:
+    """What one batched step produced (arrays over the N vehicles; treat them as read-only)."""
+
+    obs: np.ndarray
+    """(N, n_obs) float32"""
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    quad: np.ndarray
+    """(len(TERMS) + 1, N): the quadratic costs by term (positive), then the reward before
+    the lift-off and termination penalties."""
+    penalties: dict[str, np.ndarray] | None
+    """``{"liftoff": ..., "termination": ...}`` signed contributions, None when both are 0."""
+    clipped: np.ndarray
+    """(N,) action elements clipped this step."""
+    metrics: dict[str, np.ndarray] | None
+    """Episode metrics of the vehicles whose episode ended (rows ``ended``), else None."""
+    ended: np.ndarray | None
+
+    @property
+    def terms(self) -> dict[str, np.ndarray]:
+        """Signed reward contributions by name; they sum to :attr:`reward`."""
+        out = {name: -self.quad[k] for k, name in enumerate(TERMS)}
+        pen = self.penalties
+        out["liftoff"] = np.array(pen["liftoff"]) if pen else np.zeros_like(self.reward)
+        out["termination"] = np.array(pen["termination"]) if pen else np.zeros_like(self.reward)
+        return out
+
+
+class BatchedSuspension:
+    """N vehicles of one environment configuration (see module docstring)."""
+
+    def __init__(self, defaults: EnvDefaults, options: EnvOptions, n: int, render: bool = False,
+                 plant: str = "auto") -> None:
+        if not (isinstance(n, int) and n >= 1):
+            raise ValueError(f"the number of vehicles must be a positive integer, got {n!r}")
+        self.n = n
+        self.options = options
+        self.defaults = defaults
+        asm = self.asm = assemble(defaults, options)
+        sim = asm.sim
+        lay = self.layout = build_layout(asm, options, render)
+        self.T = options.episode_steps
+        self.dt = options.dt
+        self.na = asm.model.n_actuators
+        self.nr = asm.model.n_road
+        if plant not in ("auto", "simulator"):
+            raise ValueError(f"plant must be 'auto' or 'simulator', got {plant!r}")
+        # "simulator" forces Simulator.step even where the lifted map is exact (for tests).
+        linear = asm.fast and plant == "auto"
+        # The lifted map interpolates the front road between its grid points itself.
+        front_rate = GRID if linear and sim.substeps % GRID == 0 else 1  # EpisodeRoads may lower it
+        self.roads = EpisodeRoads(options.road, asm.model.road_offsets, sim.h, sim.substeps, self.T,
+                                  max(options.preview, default=0.0), front_rate)
+        self.ring = RoadRing(n, sim.substeps, self.roads.samples, self.roads.lookahead, self.roads.rates)
+        self.semi = asm.damping_range is not None
+        per_vehicle = bool(options.domain_randomization)
+        u_scale = 1.0 if self.semi else options.actuator.max_force
+        plant_cls = LinearPlant if linear else SimulatorPlant
+        self.plant = plant_cls(asm, lay, n, u_scale, per_vehicle, self.roads.rates)
+        self._eq = equilibrium_map(sim, lay) if linear and not per_vehicle else None
+        if self.semi:
+            lo, hi = asm.damping_range[:, :1], asm.damping_range[:, 1:]
+            self._c_lo, self._c_half = lo, 0.5 * (hi - lo)
+            self._vel_rows = lay.rows("susp_vel", asm.corners)
+        self._term_w = lay.term_weights
+        term = options.termination
+        self._travel_stop = term.travel == "terminate"
+        self._lift_stop = term.liftoff == "terminate"
+        self._lift_pen = 0.0 if self._lift_stop else term.liftoff_penalty
+        self.term_names = (*TERMS, "liftoff", "termination")
+        self.trec = self.T + 2
+        # Time-major, then vehicle, then signal: a step writes one contiguous block, and one
+        # vehicle's episode is a short run of cache lines per step (it ends alone, usually).
+        self.rec = np.empty((self.trec, n, lay.rec.stop - lay.rec.start))
+        self.rec.fill(0.0)
+        self.tick = 0
+        self.first_tick = np.zeros(n, dtype=np.int64)
+        self.end_tick = np.zeros(n, dtype=np.int64)
+        """First tick after each vehicle's time limit."""
+        self._next_end = 0
+        self.clipped = np.zeros(n, dtype=np.int64)
+        self._false = np.zeros(n, dtype=bool)
+        self._false.setflags(write=False)
+        self._zero_f = np.zeros(n)
+        self._zero_f.setflags(write=False)
+        self._small = n * self.na <= 8
+        self.static_loads = np.repeat(asm.model.static_tire_loads[:, None], n, axis=1)
+        self.draws: list = [None] * n
+        self._zeros = np.zeros(n, dtype=np.int64)
+        self._zeros.setflags(write=False)
+        self.n_obs = lay.n_obs
+        self._n_lin = lay.obs_rows.size
+        self._low_col = lay.obs_low.astype(float)[:, None]
+        self._high_col = lay.obs_high.astype(float)[:, None]
+        self._obs_buf = np.empty((self.n_obs, n))
+        # Preview: per vehicle, ring offset (whole samples) and fraction of each distance.
+        self._prev = np.asarray(options.preview, dtype=float)
+        self._prev_i = np.zeros((self._prev.size, n), dtype=np.int64)
+        self._prev_t = np.zeros((self._prev.size, n))
+        self._q0 = self.ring.rates[0]
+        self._end_offset = sim.substeps // self._q0  # channel-0 columns from start to end of a step
+        self._sq = np.empty((lay.cost.stop - lay.cost.start, n))
+        self._n_travel = lay.travel.stop - lay.travel.start
+        self._cost_quad = slice(lay.cost.start, lay.travel.start)  # the cost rows before the ramps
+        self._term_w_quad = np.ascontiguousarray(lay.term_weights[:, :lay.travel.start - lay.cost.start])
+        std = dict(options.sensor_noise)
+        bad = sorted(set(std) - set(lay.obs_names))
+        if bad:
+            raise ValueError(f"sensor_noise: unknown observation(s) {bad}; valid: {list(lay.obs_names)}")
+        self._std = np.array([std.get(k, 0.0) for k in lay.obs_names], dtype=np.float32)
+        self.noise = None
+        if np.any(self._std > 0):
+            self.noise = np.empty((self.trec, self.n_obs, n))
+            self.noise.fill(0.0)
+        self._plain_obs = self.noise is None and not self._prev.size
+        self.D = options.delay_steps
+        self.hist = np.zeros((self.D + 1, n, self.n_obs), dtype=np.float32) if self.D else None
+
+    # --- reset ---------------------------------------------------------------------------
+    def reset(self, cols: np.ndarray, rngs: list[np.random.Generator], first_tick: int
+              ) -> tuple[np.ndarray, dict[str, list]]:
+        """Start new episodes for vehicles ``cols`` whose first step is tick ``first_tick``.
+
+        Returns their observations (M, n_obs) and reset info lists (speed, road class, obstacle).
+        """
+        cols = np.asarray(cols, dtype=np.int64)
+        drawn = [self.roads.draw(rng) for rng in rngs]
+        draws = [d for d, _ in drawn]
+        speeds = np.array([d.speed for d in draws])
+        r0 = self.roads.fill(self.ring, cols, first_tick, draws, [p for _, p in drawn])
+        opts = self.options
+        if opts.domain_randomization:
+            for k, (i, rng) in enumerate(zip(cols, rngs)):
+                values = {name: float(rng.uniform(lo, hi)) for name, lo, hi in opts.domain_randomization}
+                vehicle = randomized_vehicle(self.asm.vehicle, values)
+                sim = make_simulator(vehicle, opts, self.asm.sim.substeps)
+                asm_i = dataclasses.replace(self.asm, vehicle=vehicle, model=sim.model, sim=sim)
+                state, block = initial_block(sim, self.layout, r0[k:k + 1], speeds[k:k + 1])
+                self.plant.set_rows(slice(i, i + 1), state, speeds[k:k + 1], block, asm_i)
+                self.static_loads[:, i] = sim.model.static_tire_loads
+        elif self._eq is not None:
+            block = self._eq @ np.vstack([r0.T, speeds[None, :], np.ones((1, cols.size))])
+            self.plant.set_rows(cols, None, speeds, block)
+        else:
+            state, block = initial_block(self.asm.sim, self.layout, r0, speeds)
+            self.plant.set_rows(cols, state, speeds, block)
+        for k, i in enumerate(cols):
+            self.draws[i] = draws[k]
+        self.first_tick[cols] = first_tick
+        self.end_tick[cols] = first_tick + self.T
+        self._next_end = int(self.end_tick.min())
+        self.clipped[cols] = 0
+        if self._prev.size:
+            # Distances in channel-0 samples (the front road, one every q0 physics steps).
+            off = self._prev[:, None] / (speeds[None, :] * self.asm.sim.h * self._q0)
+            whole = np.floor(off)
+            self._prev_i[:, cols] = whole.astype(np.int64)
+            self._prev_t[:, cols] = off - whole
+        if self.noise is not None:
+            rows = (first_tick - 1 + np.arange(self.T + 1)) % self.trec
+            for i, rng in zip(cols, rngs):
+                z = rng.standard_normal((self.T + 1, self.n_obs)).astype(np.float32)
+                self.noise[rows, :, i] = z * self._std
+        col0 = self.ring.column(first_tick)
+        obs = self._observe(self.plant.out[:, cols], cols, col0, (first_tick - 1) % self.trec)
+        if self.hist is not None:
+            self.hist[:, cols] = obs
+        info = {"speed": [float(v) for v in speeds],
+                "road_class": [d.road_class or "none" for d in draws],
+                "obstacle": [d.obstacle[0] if d.obstacle else "none" for d in draws]}
+        return obs, info
+
+    def _observe(self, block: np.ndarray, cols, col_now: int, noise_row: int) -> np.ndarray:
+        """Observations (M, n_obs) float32 from output columns ``block`` of vehicles ``cols``.
+
+        Built feature-major (each element a contiguous row over the vehicles): value, plus
+        sensor noise, clipped to the sensor range, then one transposing cast.
+        """
+        m, k = block.shape[1], self._n_lin
+        if self._plain_obs:  # the common case, in as few calls as possible
+            s = block[self.layout.obs_rows]
+            if m > 64:
+                np.clip(s, self._low_col, self._high_col, out=s)
+            else:
+                np.minimum(s, self._high_col, out=s)
+                np.maximum(s, self._low_col, out=s)
+            return s.T.astype(np.float32, order="C")
+        s = self._obs_buf if m == self.n else np.empty((self.n_obs, m))
+        if self._prev.size:
+            flat = self.ring.data[0].reshape(-1)
+            vehicles = np.arange(self.n)[cols]
+            now = self.ring.flat_index(0, vehicles, col_now)
+            ahead = now + self._prev_i[:, cols] * self.ring.lanes
+            z0, z1 = flat[ahead], flat[ahead + self.ring.lanes]
+            np.subtract(z0 + self._prev_t[:, cols] * (z1 - z0), flat[now], out=s[k:])
+        if self.noise is not None:
+            noise = self.noise[noise_row]  # (n_obs, N) view, then the columns
+            np.add(block[self.layout.obs_rows], noise[:k, cols], out=s[:k])
+            s[k:] += noise[k:, cols]
+        else:
+            s[:k] = block[self.layout.obs_rows]
+        if m > 64:  # sensor range: one pass for a batch, two cheap calls for a few vehicles
+            np.clip(s, self._low_col, self._high_col, out=s)
+        else:
+            np.minimum(s, self._high_col, out=s)
+            np.maximum(s, self._low_col, out=s)
+        return s.T.astype(np.float32, order="C")
+
+    # --- step ----------------------------------------------------------------------------
+    def step(self, action: np.ndarray, active: np.ndarray | None = None) -> StepResult:
+        """Advance every vehicle one control step with ``action`` (N, n_act) in [-1, 1].
+
+        ``active`` (N,) bool marks vehicles in an episode; the others (about to be reset)
+        are stepped too, but no episode end is reported for them.
+        """
+        a = action
+        if self._small:
+            # NaN or inf make the sum non-finite (a huge finite action too: the slow path sorts
+            # that out); min/max are plain Python on a handful of floats.
+            vals = a.ravel().tolist()
+            ok = math.isfinite(sum(vals)) and min(vals) >= -1.0 and max(vals) <= 1.0
+        else:
+            ok = a.min() >= -1.0 and a.max() <= 1.0
+        clipped = self._zeros
+        if not ok:
+            if not np.isfinite(a).all():
+                raise ValueError(f"actions must be finite, got {a.tolist()}")
+            clipped = np.count_nonzero((a < -1.0) | (a > 1.0), axis=1)
+            self.clipped += clipped
+            a = np.clip(a, -1.0, 1.0)
+        plant, lay = self.plant, self.layout
+        if self.semi:
+            # Damping from the action, force from the velocity at the start of the step.
+            u = -(self._c_lo + (a.T + 1.0) * self._c_half) * plant.out[self._vel_rows]
+        else:
+            u = a.T
+        t = self.tick
+        self.ring.read(t, plant.window)
+        plant.step(u)
+        out = plant.out
+        if self.n == 1:
+            # One vehicle: the limit rows as Python floats tell whether any travel ramp is
+            # positive (else its penalty is 0 and the ramps can stay out of the squares) and
+            # whether a limit is reached.
+            lim = out[lay.limits, 0].tolist()
+            hit = max(lim) > 1.0
+            if max(lim[:self._n_travel]) > 0.0:
+                np.maximum(out[lay.travel], 0.0, out=out[lay.travel])
+                quad = self._term_w @ np.square(out[lay.cost])
+            else:
+                quad = self._term_w_quad @ np.square(out[self._cost_quad])
+        else:
+            travel = out[lay.travel]
+            np.maximum(travel, 0.0, out=travel)
+            sq = np.square(out[lay.cost], out=self._sq)
+            quad = matmul_columns(self._term_w, sq, np.empty((self._term_w.shape[0], self.n)))
+            hit = out[lay.limits].max() > 1.0
+        reward = quad[-1]
+        self.rec[t % self.trec] = out[lay.rec].T
+        obs = self._observe(out, slice(None), self.ring.column(t) + self._end_offset, t % self.trec)
+        if self.hist is not None:
+            self.hist[t % (self.D + 1)] = obs
+            obs = self.hist[(t - self.D) % (self.D + 1)].copy()
+        self.tick = t + 1
+        terminated = truncated = self._false
+        penalties = None
+        if hit:
+            terminated, penalties = self._limits(out)
+            reward = reward + penalties["liftoff"] + penalties["termination"]
+        if t + 1 >= self._next_end:
+            truncated = self.end_tick <= t + 1
+        metrics, idx = None, None
+        if hit or truncated is not self._false:
+            ended = terminated | truncated
+            if active is not None:
+                ended &= active
+            if ended.any():
+                idx = np.flatnonzero(ended)
+                metrics = self._metrics(idx)
+        return StepResult(obs, reward, terminated, truncated, quad, penalties, clipped, metrics, idx)
+
+    def _limits(self, out: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Termination flags and penalties once some vehicle reached a travel or lift-off limit."""
+        lay = self.layout
+        lift = out[lay.travel.stop:lay.limits.stop]
+        lift_hit = (lift.max(axis=0) if lift.shape[0] > 1 else lift[0]) > 1.0
+        terminated = self._false
+        if self._travel_stop:
+            terminated = out[lay.travel].max(axis=0) > 1.0
+        if self._lift_stop:
+            terminated = terminated | lift_hit
+        term = self._zero_f
+        if terminated.any():
+            remaining = self.T - (self.tick - self.first_tick)
+            term = np.where(terminated, -self.options.termination.termination_penalty * remaining, 0.0)
+        liftoff = lift_hit * -self._lift_pen if self._lift_pen > 0 else self._zero_f
+        return terminated, {"liftoff": liftoff, "termination": term}
+
+    # --- episode records -----------------------------------------------------------------
+    def _metrics(self, idx: np.ndarray) -> dict[str, np.ndarray]:
+        """Episode metrics of vehicles ``idx`` from their records (ticks first_tick .. tick-1)."""
+        out = {}
+        starts = self.first_tick[idx]
+        groups = [(int(starts[0]), idx, np.arange(idx.size))] if (starts == starts[0]).all() else [
+            (int(s), idx[starts == s], np.flatnonzero(starts == s)) for s in np.unique(starts)]
+        for s, group, where in groups:
+            # Few vehicles: gather their records into one small contiguous array (the ring rows
+            # are far apart). Many: evaluate blocks of the ring in place, keeping temporaries
+            # near 1 MB (larger ones are fresh pages from the OS at every call).
+            block = max(1, (1 << 17) // max(1, int(self.tick - s)))
+            if group.size <= max(self.n // 8, block):
+                block = group.size
+            for b in range(0, group.size, block):
+                cols = group[b:b + block]
+                contiguous = cols[-1] - cols[0] + 1 == cols.size and group.size > self.n // 8
+                sel = slice(int(cols[0]), int(cols[-1]) + 1) if contiguous else cols
+                m = episode_metrics(self._segments(s, sel), self.asm.comfort_outputs, self.asm.corners,
+                                    self.static_loads[:, sel], self.dt, self.clipped[sel], axis=0)
+                for k, v in m.items():
+                    out.setdefault(k, np.empty(idx.size))[where[b:b + block]] = v
+        return out
+
+    def _segments(self, start: int, cols) -> dict[str, np.ndarray]:
+        """Records from tick ``start`` to now of vehicles ``cols``, each (steps, M), time first."""
+        r0, r1 = start % self.trec, (self.tick - 1) % self.trec + 1
+        if r0 < r1:  # contiguous in the ring: a view when cols is a slice
+            seg = self.rec[r0:r1, cols]
+        else:
+            seg = np.concatenate([self.rec[r0:, cols], self.rec[:r1, cols]])
+        lay = self.layout
+        signals = {name: seg[:, :, row - lay.rec.start] for name, row in zip(lay.rec_names, lay.rec_rows)}
+        if isinstance(cols, slice):
+            # The signals are interleaved in the ring: one strided copy each, so the several
+            # passes of the metric functions read contiguous memory (8x less traffic).
+            signals = {name: np.ascontiguousarray(v) for name, v in signals.items()}
+        return signals
+
+    def signals(self, cols) -> dict[str, np.ndarray]:
+        """Recorded end-of-step signals of the current episodes of vehicles ``cols`` (sharing a
+        start), by name, each (M, steps): what the episode metrics are computed from."""
+        cols = np.atleast_1d(np.asarray(cols, dtype=np.int64))
+        start = int(self.first_tick[cols[0]])
+        return {k: np.ascontiguousarray(v.T) for k, v in self._segments(start, cols).items()}
+
+    def episode_road(self, i: int) -> EpisodeRoad:
+        """Vehicle ``i``'s current episode road, rebuilt with the roads module."""
+        if self.draws[i] is None:
+            raise ValueError("no episode yet: call reset() first")
+        return self.roads.episode_road(self.draws[i])
+
+    def values(self, names: tuple[str, ...], i: int) -> dict[str, float]:
+        """Current recorded/extra signals of vehicle ``i`` by name (for rendering)."""
+        lay, out = self.layout, self.plant.out
+        res = {n: float(out[r, i]) for n, r in zip(lay.rec_names, lay.rec_rows)}
+        res.update({n: float(out[lay.extra.start + k, i]) for k, n in enumerate(lay.extra_names)})
+        return {n: res[n] for n in names} if names else res

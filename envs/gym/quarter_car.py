@@ -1,0 +1,85 @@
+"""Quarter-car environments: ``QuarterCar-v0`` and ``InWheelQuarterCar-v0``."""
+
+from __future__ import annotations
+
+from .base import SuspensionEnv
+from .config import EnvDefaults
+from .docs import COMMON
+
+QUARTER_CAR = EnvDefaults(
+    vehicle="seed003_quarter_car", max_force=1500.0, travel_limit=0.08,
+    comfort_signals=("body_acc",), observations=("body_acc", "wheel_acc", "susp_defl", "susp_vel"),
+)
+IN_WHEEL = EnvDefaults(
+    vehicle="seed003_in_wheel_s400", max_force=1500.0, travel_limit=0.08,
+    comfort_signals=("body_acc",), observations=("body_acc", "wheel_acc", "susp_defl", "susp_vel"),
+)
+
+_QUARTER_TABLES = r"""
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``:
+
+    | Num | Action | Unit |
+    |---|---|---|
+    | 0 | actuator command ``a`` | - |
+
+    Force actuator: force ``a * max_force`` (default 1500 N), positive pushing body and wheel
+    apart. Semi-active damper: damping ``c_min + (a + 1) / 2 (c_max - c_min)``, force
+    ``-c * susp_vel`` with the velocity at the start of the step (dissipative).
+
+    Out-of-range actions are clipped (counted in ``info["action_clipped"]``); NaN or inf
+    raises ``ValueError``.
+
+    ## Observation Space
+
+    ``Box(float32)``, sensor-like by default (accelerometers and a strut deflection sensor):
+
+    | Num | Observation | Unit |
+    |---|---|---|
+    | 0 | ``body_acc``: body (sprung mass) vertical acceleration | m/s^2 |
+    | 1 | ``wheel_acc``: wheel (unsprung mass) vertical acceleration | m/s^2 |
+    | 2 | ``susp_defl``: suspension deflection, body minus wheel, positive in rebound | m |
+    | 3 | ``susp_vel``: suspension deflection rate | m/s |
+
+    Optional elements (``observations=``): any simulator output (``body_vel``, ``body_disp``,
+    ``wheel_disp``, ``tire_defl``, ``tire_force`` [N], ``tire_load_ratio`` [-],
+    ``actuator_force`` [N], ``body_acc_w`` [m/s^2], ...), ``road`` [m] and ``speed`` [m/s];
+    ``preview=(d, ...)`` appends ``preview_<d>m`` [m] (road at ``d`` metres ahead minus the
+    road under the wheel); ``full_state=True`` appends every simulator state ``x_<name>``
+    (displacements [m] from static equilibrium, rates [m/s], the 8 Wk filter states [m/s^2])
+    and ``road``.
+"""
+
+
+class QuarterCarEnv(SuspensionEnv):
+    __doc__ = r"""Active suspension of a two-degree-of-freedom quarter car.
+
+    ## Description
+
+    One corner of a car: the body (sprung mass, 187.5 kg) on a spring, damper and force
+    actuator over the wheel (unsprung mass, 36.35 kg), which rides on the tyre spring over an
+    ISO 8608 random road (vehicle ``seed003_quarter_car``, seed 003 Table 1). The agent
+    commands the actuator every ``dt`` = 10 ms to trade ride comfort (ISO 2631 Wk-weighted
+    body acceleration) against road holding (dynamic tyre load) within the suspension travel.
+    The physics runs at 1 ms with the exact discretisation of the linear model (RK4 once a
+    nonlinear effect such as ``bump_stop`` or ``tire_liftoff`` is switched on).
+""" + _QUARTER_TABLES + COMMON
+
+    defaults = QUARTER_CAR
+
+
+class InWheelQuarterCarEnv(SuspensionEnv):
+    __doc__ = r"""Active suspension of the seed 003 in-wheel-motor quarter car on rubber mounts.
+
+    ## Description
+
+    The quarter car of seed 003 with an Elaphe S400 in-wheel motor (17.6 kg) hung between
+    wheel and suspension arm on two Zener rubber mounts (vehicle ``seed003_in_wheel_s400``:
+    chassis 187.5 kg, arm 11.35 kg, motor, wheel 25 kg; 10 states). The actuator acts between
+    chassis and arm. Everything else is as in ``QuarterCar-v0``; ``full_state`` additionally
+    exposes the arm, motor and mount states, and ``motor_acc`` / ``arm_acc`` are available as
+    observations.
+""" + _QUARTER_TABLES + COMMON
+
+    defaults = IN_WHEEL

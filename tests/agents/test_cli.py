@@ -1,0 +1,42 @@
+"""The train / evaluate / demo subcommands through the package's command line."""
+
+import json
+
+import pytest
+
+from suspension_gym.agents.catalog import BASELINES, make_policies, shipped_agents
+from suspension_gym.agents.cli import main
+
+ENV = "suspension_gym/QuarterCar-v0"
+
+
+def test_subcommand_modules_are_wired():
+    for cmd in ("train", "evaluate", "demo"):
+        with pytest.raises(SystemExit) as exc:
+            main([cmd, "--help"])
+        assert exc.value.code == 0
+
+
+def test_demo_runs_and_writes_the_table(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path), "--seeds", "1", "--scenarios", "iso_C_20ms",
+                 "--policies", "passive,lqr", "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "| lqr |" in out
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert data["policies"][:2] == ["passive", "lqr"]
+
+
+def test_evaluate_rejects_unknown_policies(tmp_path):
+    assert main(["evaluate", "--policies", "passive,telepathy", "--out", str(tmp_path)]) == 2
+    assert set(BASELINES) >= {"passive", "lqr", "skyhook"}
+
+
+def test_shipped_agents_load_and_act():
+    import numpy as np
+
+    runs = shipped_agents(ENV)
+    if not runs:
+        pytest.skip("no shipped models for QuarterCar-v0")
+    for agent in make_policies("shipped", ENV):
+        n = agent.model.observation_space.shape[0]
+        assert agent.act(np.zeros((2, n), dtype=np.float32)).shape == (2, 1)

@@ -1,0 +1,90 @@
+"""Training pipeline: run directory, loading back, resume, Ctrl-C, hyperparameter files."""
+
+import json
+
+import numpy as np
+import pytest
+
+from suspension_gym.agents.hyperparams import ALGOS, available, load_hyperparams, validate
+from suspension_gym.agents.learned import load_agent
+from suspension_gym.agents.rollout import rollout
+from suspension_gym.agents.training import Trainer, resolve_config
+
+ENV = "suspension_gym/QuarterCar-v0"
+
+
+def _tiny(algo="sac", **extra):
+    hp = resolve_config(algo, ENV, overrides={"n_timesteps": 400, "n_envs": 2})
+    hp.update({"eval_freq": 200, "eval_episodes": 2, "checkpoint_freq": 200, **extra})
+    if algo != "ppo":
+        hp.update({"learning_starts": 100, "buffer_size": 2000, "batch_size": 32})
+    else:
+        hp.update({"n_steps": 64, "batch_size": 32, "n_epochs": 1})
+    return hp
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_shipped_hyperparameters_validate(algo):
+    keys = available(algo)
+    assert ENV in keys
+    for key in keys:
+        hp = load_hyperparams(algo, key)
+        assert hp["env"].startswith("suspension_gym/")
+
+
+def test_unknown_hyperparameter_is_rejected():
+    with pytest.raises(ValueError, match="learnin_rate"):
+        validate("sac", {"learnin_rate": 1e-3})
+    with pytest.raises(ValueError, match="no hyperparameters"):
+        load_hyperparams("sac", "suspension_gym/Nope-v0")
+
+
+def test_train_writes_a_run_that_loads_and_resumes(tmp_path):
+    run = tmp_path / "run"
+    trainer = Trainer("sac", _tiny(), run, seed=3, command="test", progress=False)
+    trainer.setup()
+    assert trainer.learn() == "finished"
+    for name in ("model.zip", "vecnormalize.pkl", "obs_stats.json", "config.json", "command.txt",
+                 "evaluations.json", "train_log.json", "best_model.zip"):
+        assert (run / name).is_file(), name
+    assert list((run / "checkpoints").glob("model_*.zip"))
+    assert list((run / "tb").iterdir())
+    evals = json.loads((run / "evaluations.json").read_text())["evaluations"]
+    assert evals[-1]["timesteps"] == 400 and "improvement" in evals[-1]
+    agent = load_agent(run)
+    res = rollout(ENV, agent, [1, 2])
+    assert np.all(np.isfinite(res.reward))
+    # Resume to more steps: the step counter continues, the history is kept.
+    hp = json.loads((run / "config.json").read_text())["hyperparams"]
+    hp["n_timesteps"] = 600
+    again = Trainer("sac", hp, run, seed=3, command="test", progress=False)
+    again.setup(resume=True)
+    assert again.model.num_timesteps == 400
+    again.learn()
+    assert again.model.num_timesteps >= 600
+    assert len(json.loads((run / "evaluations.json").read_text())["evaluations"]) > len(evals)
+
+
+def test_ctrl_c_saves_before_exiting(tmp_path, monkeypatch):
+    from suspension_gym.agents import callbacks
+
+    def interrupt(self):
+        if self.num_timesteps >= 200:
+            raise KeyboardInterrupt
+        return True
+
+    monkeypatch.setattr(callbacks.CheckpointCallback, "_on_step", interrupt)
+    trainer = Trainer("td3", _tiny("td3", eval_freq=0), tmp_path / "run", progress=False)
+    trainer.setup()
+    assert trainer.learn() == "interrupted"
+    log = json.loads((tmp_path / "run" / "train_log.json").read_text())
+    assert log["status"] == "interrupted" and 200 <= log["timesteps"] < 400
+    assert (tmp_path / "run" / "model.zip").is_file()
+    load_agent(tmp_path / "run")
+
+
+def test_ppo_trains(tmp_path):
+    trainer = Trainer("ppo", _tiny("ppo", eval_freq=0, checkpoint_freq=0), tmp_path / "run", progress=False)
+    trainer.setup()
+    assert trainer.learn() == "finished"
+    assert load_agent(tmp_path / "run").act(np.zeros((3, 7), dtype=np.float32)).shape == (3, 1)

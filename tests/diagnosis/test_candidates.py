@@ -1,0 +1,57 @@
+"""Candidates: the issue's list, catalogue names and units, and applying them to any model."""
+
+import numpy as np
+import pytest
+
+from suspension_gym.envs.config import load_vehicle
+from suspension_gym.envs.diagnosis.candidates import CANDIDATE_NAMES, build_candidates
+from suspension_gym.envs.physics.effects import EFFECT_TYPES, make_effect
+
+ISSUE_CANDIDATES = {"damper_asymmetry", "coulomb_friction", "bump_stop", "tire_liftoff", "actuator_lag",
+                    "mount_viscoelasticity", "unsprung_mass_error", "sprung_mass_error",
+                    "spring_stiffness_error", "damping_error", "tire_stiffness_error", "actuator_gain"}
+
+
+def test_every_issue_candidate_is_built(nominal):
+    cands, skipped = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
+    assert {c.name for c in cands} == ISSUE_CANDIDATES == set(CANDIDATE_NAMES)
+    assert not skipped
+    _, skipped = build_candidates(nominal, np.zeros(10), has_force=False)
+    assert set(skipped) == {"actuator_lag", "actuator_gain"}
+
+
+def test_known_effects_are_not_candidates(nominal):
+    known = nominal.with_effects({"bump_stop": {"clearance": 0.05, "stiffness": 1e5}})
+    cands, skipped = build_candidates(known, np.zeros(10), has_force=True)
+    assert "bump_stop" not in {c.name for c in cands} and "bump_stop" in skipped
+
+
+@pytest.mark.parametrize("vehicle", ["seed003_quarter_car", "seed001_ice", "seed003_in_wheel_s400"])
+def test_grid_values_apply_and_build(vehicle):
+    nominal = load_vehicle(vehicle)
+    cands, _ = build_candidates(nominal, np.linspace(-0.04, 0.04, 200), has_force=True)
+    for cand in cands:
+        for start in cand.starts():
+            for s in cand.specs:
+                assert s.lower <= start[s.name] <= s.upper
+            applied, gain = cand.apply(nominal, 1.0, start, nominal)
+            applied.build()
+            report = cand.report(start, nominal)
+            if cand.kind == "effect":
+                make_effect(cand.name, report)  # catalogue names and form
+                assert cand.name in EFFECT_TYPES
+            elif cand.kind == "parameter":
+                assert set(report) <= set(vars(nominal.params))
+            else:
+                assert gain == start["gain"]
+
+
+def test_half_car_parameter_error_scales_both_axles():
+    nominal = load_vehicle("seed001_ice")
+    cands, _ = build_candidates(nominal, np.zeros(10), has_force=True)
+    cand = next(c for c in cands if c.name == "unsprung_mass_error")
+    p = nominal.params
+    values = {cand.specs[0].name: 1.2 * p.front_unsprung_mass}
+    report = cand.report(values, nominal)
+    assert report == pytest.approx({"front_unsprung_mass": 1.2 * p.front_unsprung_mass,
+                                    "rear_unsprung_mass": 1.2 * p.rear_unsprung_mass})
