@@ -45,7 +45,7 @@ suspension_gym/QuarterCar-v0:
 # episode ends at 80 mm) and the tyre can leave the road.
 QuarterCar-v0-limits:
   env: suspension_gym/QuarterCar-v0
-  n_timesteps: 200000
+  n_timesteps: 100000
   n_envs: 4
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: false}
@@ -59,16 +59,17 @@ QuarterCar-v0-limits:
   train_env_kwargs:
     termination: {travel: penalize}
     reward: {travel: 10.0}
-  learning_rate: 0.001
-  buffer_size: 200000
+  learning_rate: lin_0.001
+  buffer_size: 100000
   batch_size: 256
   gamma: 0.98
   tau: 0.01
   train_freq: 1
   gradient_steps: 2
   learning_starts: 5000
-  policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
-  eval_freq: 20000
+  # An MLP actor ([64, 64], constant lr 1e-3) stayed below passive for 80k steps here.
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
+  eval_freq: 10000
   eval_episodes: 16
   checkpoint_freq: 50000
 
@@ -78,14 +79,13 @@ suspension_gym/HalfCar-v0:
   n_timesteps: 150000
   n_envs: 4
   policy: MlpPolicy
-  normalize: {norm_obs: true, norm_reward: false}
+  normalize: {norm_obs: true, norm_reward: true}
   env_kwargs:
     observations: [seat_acc_front, seat_acc_rear, body_acc_front, body_acc_rear, wheel_acc_front,
                    wheel_acc_rear, susp_defl_front, susp_defl_rear, susp_vel_front, susp_vel_rear,
                    tire_defl_front, tire_defl_rear, seat_acc_front_w, seat_acc_rear_w, speed]
   train_env_kwargs:
     termination: {travel: penalize}
-    reward: {travel: 10.0}
   learning_rate: 0.0003
   buffer_size: 150000
   batch_size: 256
@@ -94,8 +94,9 @@ suspension_gym/HalfCar-v0:
   train_freq: 1
   gradient_steps: 2
   learning_starts: 5000
-  # A linear actor drove the half car into the bump stops (a statically unstable gain
-  # pair); the MLP actor with the SB3 default learning rate learns to stay off them.
+  # With the 10x travel weight of the quarter car the half car's actor saturated early and
+  # pitched the body into the travel limit for good; here the travel term keeps its task
+  # weight and VecNormalize scales the rewards.
   policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
   eval_freq: 25000
   eval_episodes: 16
@@ -106,7 +107,7 @@ HalfCar-v0-ice:
   n_timesteps: 150000
   n_envs: 4
   policy: MlpPolicy
-  normalize: {norm_obs: true, norm_reward: false}
+  normalize: {norm_obs: true, norm_reward: true}
   env_kwargs:
     vehicle: seed001_ice
     observations: [seat_acc_front, seat_acc_rear, body_acc_front, body_acc_rear, wheel_acc_front,
@@ -114,7 +115,6 @@ HalfCar-v0-ice:
                    tire_defl_front, tire_defl_rear, seat_acc_front_w, seat_acc_rear_w, speed]
   train_env_kwargs:
     termination: {travel: penalize}
-    reward: {travel: 10.0}
   learning_rate: 0.0003
   buffer_size: 150000
   batch_size: 256
@@ -123,8 +123,9 @@ HalfCar-v0-ice:
   train_freq: 1
   gradient_steps: 2
   learning_starts: 5000
-  # A linear actor drove the half car into the bump stops (a statically unstable gain
-  # pair); the MLP actor with the SB3 default learning rate learns to stay off them.
+  # With the 10x travel weight of the quarter car the half car's actor saturated early and
+  # pitched the body into the travel limit for good; here the travel term keeps its task
+  # weight and VecNormalize scales the rewards.
   policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
   eval_freq: 25000
   eval_episodes: 16
