@@ -13,7 +13,7 @@ from typing import Any
 
 from .attribution import Scored
 from .diagnose import Diagnosis
-from .files import default_mode, write_json_atomic, write_text_atomic
+from .files import write_json_atomic, write_text_atomic
 from .gap import shrink
 
 REPORT_VERSION = 1
@@ -187,8 +187,6 @@ def write_report(diag: Diagnosis, out_dir: str | os.PathLike) -> dict[str, Path]
                      + _gain_note(diag.gain)).strip(),
         source="suspension-gym diagnose: " + ", ".join(map(str, report["logs"]["holdout"])))
     paths["augmented"] = described.save(out / "augmented.yaml")
-    # Vehicle.save keeps mkstemp's 0600; match the other report files.
-    os.chmod(paths["augmented"], default_mode())
     paths["markdown"] = write_text_atomic(out / "report.md", markdown(report))
     paths["json"] = write_json_atomic(out / "report.json", report)
     return paths
