@@ -74,7 +74,7 @@ def make_policy(name: str, env_id: str, env_kwargs: Mapping[str, Any] | None = N
         runs = shipped_agents(env_id)
         if not runs:
             raise ValueError(f"no shipped agents for {env_id} in {models_dir()}")
-        return [load_agent(r, name=f"agent-{r.name}") for r in runs]
+        return [load_agent(r, name=f"sac-{r.name}") for r in runs]
     path = Path(name)
     if path.exists():
         agent = load_agent(path)

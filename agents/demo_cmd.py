@@ -27,20 +27,19 @@ def run(args: argparse.Namespace) -> int:
 
     from .catalog import shipped_agents
     from .evaluate_cmd import run_evaluation
+    from .learned import load_agent
     from .report import overview_table
 
     t0 = time.time()
-    names = args.policies
-    shipped = shipped_agents(args.env)
     # Only agents trained on the defaults: variants (other effects, vehicles) need their own env.
-    defaults = [r for r in shipped if not _needs_kwargs(r)]
-    if defaults:
-        names += ",shipped" if len(defaults) == len(shipped) else "," + ",".join(str(r) for r in defaults)
-    else:
+    agents = [load_agent(r, name=f"sac-{r.name}") for r in shipped_agents(args.env) if not _needs_kwargs(r)]
+    if not agents:
         print(f"no shipped agents for {args.env}; evaluating the baselines only")
-    results = run_evaluation(args.env, names, args.out, scenarios=args.scenarios, seeds=args.seeds,
-                             progress=not args.no_progress)
+    results = run_evaluation(args.env, args.policies, args.out, scenarios=args.scenarios, seeds=args.seeds,
+                             progress=not args.no_progress, extra_policies=agents)
     print(overview_table(results))
+    print()
+    print(overview_table(results, kind="random"))
     print(f"\n{len(results['policies'])} policies x {len(results['scenarios'])} scenarios x "
           f"{len(results['seeds'])} seeds in {time.time() - t0:.0f} s; wrote {args.out}/results.json, "
           "results.md and the plots")

@@ -98,5 +98,7 @@ def run(args: argparse.Namespace) -> int:
                              parse_env_kwargs(args.env_kwargs), sweep=not args.no_sweep,
                              plots=not args.no_plots, progress=not args.no_progress)
     print(overview_table(results))
+    print()
+    print(overview_table(results, kind="random"))
     print(f"\nwrote {args.out}/results.json, results.md" + ("" if args.no_plots else " and plots"))
     return 0

@@ -66,26 +66,49 @@ def metric_table(results: Mapping[str, Any], metric: str, reference: str = "pass
 
 
 def overview_table(results: Mapping[str, Any], reference: str = "passive",
-                   bound: str | None = "lqr", metrics: Sequence[str] = TABLE_METRICS) -> str:
+                   bound: str | None = "lqr", metrics: Sequence[str] = TABLE_METRICS,
+                   kind: str | None = None) -> str:
     """One row per policy: mean over scenarios of the change vs ``reference`` per metric.
 
-    With ``bound`` present, adds the share of its reward improvement over ``reference``
-    that each policy achieves, per scenario then averaged ("% of LQR").
+    The reward column is the change of the episode cost (``-reward``), so that a negative
+    percentage is an improvement in every column; metrics the reference does not have
+    (the passive car's actuator force is 0) are given as the mean value instead.
+
+    With ``bound`` present, adds the share of its total reward gain over ``reference`` that
+    each policy achieves (:func:`recovered`), on the stationary random roads only: there the
+    bound (LQR) is the optimum of the linear model, while on the obstacles it is not even
+    travel-aware, so a share of its (possibly negative) gain there says nothing.
     """
     summary, policies, scenarios = results["summary"], list(results["policies"]), list(results["scenarios"])
-    has_bound = bound in policies and reference in policies
-    cols = [METRICS[m][0] for m in metrics] + (["reward gain, % of " + bound] if has_bound else [])
-    lines = [f"Mean over {len(scenarios)} scenarios of the change vs {reference} (negative = better)",
+    info = results.get("scenario_info", {})
+    if kind is not None:
+        scenarios = [s for s in scenarios if info[s]["kind"] == kind]
+        if not scenarios:
+            return ""
+    random_roads = [s for s in scenarios if info.get(s, {}).get("kind") == "random"]
+    has_bound = bound in policies and reference in policies and bool(random_roads)
+    has_ref = reference in policies
+    absolute = {m for m in metrics if not has_ref or all(
+        summary[reference][s][m]["mean"] == 0 for s in scenarios)}
+    labels = {"reward": "episode cost (-reward)"}
+    cols = [labels.get(m, METRICS[m][0]) + (f" [{METRICS[m][1]}]" if m in absolute else "") for m in metrics]
+    if has_bound:
+        cols.append(f"reward gain on random roads, % of {bound}")
+    which = f"{kind} " if kind else ""
+    lines = [f"Mean over {len(scenarios)} {which}scenarios of the change vs {reference} (negative = better)",
              "", "| policy | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
     for p in policies:
         cells = []
         for m in metrics:
+            if m in absolute:
+                cells.append(_fmt(float(np.mean([summary[p][s][m]["mean"] for s in scenarios]))))
+                continue
             ch = [relative_change(summary[p][s][m]["mean"], summary[reference][s][m]["mean"])
-                  for s in scenarios] if reference in policies else [float("nan")]
+                  for s in scenarios]
             ch = [c for c in ch if np.isfinite(c)]
             cells.append(_pct(float(np.mean(ch))) if ch else "n/a")
         if has_bound:
-            cells.append(_pct(recovered(summary, p, reference, bound, scenarios)))
+            cells.append(_pct(recovered(summary, p, reference, bound, random_roads)))
         lines.append(f"| {p} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -112,7 +135,10 @@ def markdown_report(results: Mapping[str, Any], reference: str = "passive") -> s
              ""]
     if meta.get("env_kwargs"):
         parts += [f"Environment keywords: `{meta['env_kwargs']}`", ""]
-    parts += [overview_table(results, reference), ""]
+    parts += [overview_table(results, reference), "",
+              "On the stationary random roads alone (where LQR is the bound of the linear model; "
+              "obstacles can end its episodes at the travel limit):", "",
+              overview_table(results, reference, kind="random"), ""]
     for m in TABLE_METRICS:
         parts += [metric_table(results, m, reference), ""]
     return "\n".join(parts)

@@ -23,7 +23,9 @@ from __future__ import annotations
 
 import json
 import platform
+import signal
 import sys
+import threading
 import time
 from collections.abc import Mapping
 from pathlib import Path
@@ -263,7 +265,7 @@ class Trainer:
         return evaluate, passive
 
     def learn(self) -> str:
-        """Train up to ``n_timesteps``; returns ``"finished"`` or ``"interrupted"`` (Ctrl-C)."""
+        """Train up to ``n_timesteps``; returns ``"finished"`` or ``"interrupted"`` (Ctrl-C, SIGTERM)."""
         from stable_baselines3.common.callbacks import CallbackList
 
         from .callbacks import CheckpointCallback, EvalCallback, ProgressCallback
@@ -284,6 +286,7 @@ class Trainer:
         remaining = self.total - int(self.model.num_timesteps)
         status = "finished"
         t0 = time.time()
+        previous = _sigterm_as_interrupt()
         try:
             if remaining > 0:
                 self.model.learn(remaining, callback=CallbackList(callbacks), reset_num_timesteps=False,
@@ -294,6 +297,8 @@ class Trainer:
         except KeyboardInterrupt:
             status = "interrupted"
         finally:
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
             wall = self.wall_before + time.time() - t0
             self.save()
             if status == "interrupted":
@@ -303,3 +308,19 @@ class Trainer:
                 "steps_per_s": self.model.num_timesteps / wall if wall > 0 else None,
                 "seed": self.seed, "algo": self.algo, "env_id": self.env_id})
         return status
+
+
+def _sigterm_as_interrupt():
+    """Make SIGTERM raise ``KeyboardInterrupt`` (saved like Ctrl-C); returns the old handler.
+
+    Schedulers and ``kill`` send SIGTERM, and background jobs of a non-interactive shell
+    ignore SIGINT, so Ctrl-C alone would not cover runs started with ``&`` or by a queue.
+    Only the main thread may install handlers: elsewhere this is a no-op (``None``).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    return signal.signal(signal.SIGTERM, handler)

@@ -26,6 +26,10 @@ suspension_gym/QuarterCar-v0:
   train_env_kwargs:
     termination: {travel: penalize}
     reward: {travel: 10.0}
+    # Training roads are class C only. The episode's class is hidden from the agent and
+    # scales the cost-to-go 4x (B vs C), which the critic sees as noise; the optimal (LQR)
+    # gain does not depend on the class. Evaluation is on the defaults (B and C).
+    road: {iso_classes: [C]}
   learning_rate: lin_0.001
   buffer_size: 200000
   batch_size: 256
@@ -50,7 +54,9 @@ QuarterCar-v0-limits:
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: false}
   env_kwargs:
-    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    # actuator_force: the force the rate-limited actuator actually delivers (hidden otherwise).
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed,
+                   actuator_force]
     effects:
       actuator_limits: {max_force: 1000.0, max_rate: 20000.0}
       bump_stop: {clearance: 0.05, stiffness: 100000.0}
@@ -59,6 +65,7 @@ QuarterCar-v0-limits:
   train_env_kwargs:
     termination: {travel: penalize}
     reward: {travel: 10.0}
+    road: {iso_classes: [C]}
   learning_rate: lin_0.001
   buffer_size: 100000
   batch_size: 256
@@ -67,7 +74,8 @@ QuarterCar-v0-limits:
   train_freq: 1
   gradient_steps: 2
   learning_starts: 5000
-  # An MLP actor ([64, 64], constant lr 1e-3) stayed below passive for 80k steps here.
+  # Neither this linear actor nor an MLP actor ([64, 64]) beat the passive car here within
+  # 100k steps (issue 4 result 2 is not met; see the benchmark notes).
   policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
   eval_freq: 10000
   eval_episodes: 16

@@ -83,6 +83,28 @@ def test_ctrl_c_saves_before_exiting(tmp_path, monkeypatch):
     load_agent(tmp_path / "run")
 
 
+def test_sigterm_saves_like_ctrl_c(tmp_path, monkeypatch):
+    import os
+    import signal
+
+    from suspension_gym.agents import callbacks
+
+    def terminate(self):
+        if self.num_timesteps >= 200:
+            os.kill(os.getpid(), signal.SIGTERM)
+        return True
+
+    monkeypatch.setattr(callbacks.CheckpointCallback, "_on_step", terminate)
+    before = signal.getsignal(signal.SIGTERM)
+    trainer = Trainer("td3", _tiny("td3", eval_freq=0), tmp_path / "run", progress=False)
+    trainer.setup()
+    assert trainer.learn() == "interrupted"
+    assert signal.getsignal(signal.SIGTERM) is before  # the handler is restored
+    log = json.loads((tmp_path / "run" / "train_log.json").read_text())
+    assert log["status"] == "interrupted" and 200 <= log["timesteps"] < 400
+    load_agent(tmp_path / "run")
+
+
 def test_ppo_trains(tmp_path):
     trainer = Trainer("ppo", _tiny("ppo", eval_freq=0, checkpoint_freq=0), tmp_path / "run", progress=False)
     trainer.setup()

@@ -24,6 +24,8 @@ assert {"seed001_ev", "seed003_quarter_car"} <= set(list_vehicles())
 model = load_vehicle("seed003_quarter_car").build()
 road = iso8608_road("C", 120.0, np.random.default_rng(0))
 res = simulate(model, road, 20.0, 2.0, dt=1e-3)
+from suspension_gym.agents.catalog import shipped_agents  # no SB3 needed to list them
+assert shipped_agents("suspension_gym/QuarterCar-v0"), "shipped agents missing from the wheel"
 print("OK", here, float(np.sqrt(np.mean(res["body_acc"] ** 2))))
 """
 
@@ -37,6 +39,7 @@ def test_wheel_installs_and_runs_without_the_checkout(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     assert "suspension_gym/envs/physics/network.py" in names
     assert "suspension_gym/configs/vehicles/seed001_ev.yaml" in names
+    assert any(n.startswith("suspension_gym/agents/models/") and n.endswith("/model.zip") for n in names)
     assert not any(n.startswith(("envs/", "agents/", "tests/")) for n in names), "bare top-level package"
     env_dir = tmp_path / "venv"
     venv.EnvBuilder(with_pip=True).create(env_dir)
