@@ -5,9 +5,11 @@ Experiments (each a config key in configs/agents/sac.yaml):
 ============  =============================================  ==============================
 name          environment                                    claim checked
 ============  =============================================  ==============================
-quarter       QuarterCar-v0 defaults                         >= 90 % of LQR's reward gain;
+quarter       QuarterCar-v0 defaults, full-state agent       >= 90 % of LQR's reward gain;
                                                              a_w >= 20 % below best passive
                                                              at no worse tyre load
+quarter_      QuarterCar-v0 defaults, sensor-like            the same, for the record
+sensors       observations only
 limits        QuarterCar-v0 + actuator_limits, bump_stop,    agent reward > clipped LQR
               tire_liftoff
 halfcar_ice   HalfCar-v0, vehicle seed001_ice                rear-seat a_w below passive
@@ -35,6 +37,7 @@ import numpy as np
 
 EXPERIMENTS: dict[str, str] = {
     "quarter": "suspension_gym/QuarterCar-v0",
+    "quarter_sensors": "QuarterCar-v0-sensors",
     "limits": "QuarterCar-v0-limits",
     "halfcar_ice": "HalfCar-v0-ice",
     "halfcar_ev": "suspension_gym/HalfCar-v0",
@@ -110,6 +113,11 @@ def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 
     for p in policies:
         record["policies"][p.name] = score(env_id, p, task_kwargs, n_test)
         record["policies"][p.name]["details"] = repr(p)
+    if not name.startswith("halfcar") and "effects" not in task_kwargs:
+        from .frontier import frontier_report
+
+        # What any controller without preview could give at all (issue 4 result 1's a_w clause).
+        record["frontier_gains"] = frontier_report(env_id, task_kwargs)["gains"]
     record["wall_time_s"] = time.time() - t0
     record["claims"] = claims(name, record)
     return record
@@ -209,6 +217,10 @@ def markdown(results: dict[str, Any]) -> str:
         for agent, c in rec.get("claims", {}).items():
             lines += ["", f"**{agent}**: " + ", ".join(f"{k} = {100 * v:+.1f} %" if "minus" not in k else
                                                        f"{k} = {v:+.1f}" for k, v in c.items())]
+        for front, rows in rec.get("frontier_gains", {}).items():
+            lines += ["", f"Best a_w change of any controller without preview at no worse tyre load "
+                      f"(LQR frontier, {front.replace('_', ' ')}): " + ", ".join(
+                          f"vs {ref.replace('_', ' ')} {100 * r['gain']:+.1f} %" for ref, r in rows.items())]
         if rec.get("training"):
             t = rec["training"]
             lines += ["", f"training: {t['timesteps']} steps, {t['wall_time_s'] / 60:.1f} min "

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -13,29 +11,6 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from ..envs.io import write_json_atomic
-
-
-def save_atomic(save: Callable[[str], Any], path: str | os.PathLike) -> Path:
-    """Call ``save(tmp_path)`` then rename onto ``path``: a reader never sees half a file.
-
-    ``save`` must write exactly the file it is given (SB3 ``model.save`` appends ``.zip``
-    to names without it, so temporary names keep the target's suffix).
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        save(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make shipped models unreadable to others
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 class ProgressCallback(BaseCallback):

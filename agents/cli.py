@@ -21,6 +21,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("suspension_gym.envs.benchmarks.cli", "accuracy and throughput benchmarks"),
     "train": ("suspension_gym.agents.train_cmd", "train an SB3 agent"),
     "evaluate": ("suspension_gym.agents.evaluate_cmd", "evaluate policies on a scenario suite"),
+    "frontier": ("suspension_gym.agents.frontier", "comfort/road-holding frontiers: passive vs optimal"),
     "diagnose": ("suspension_gym.envs.diagnosis.cli", "sim-to-real gap diagnosis from logs"),
     "diagnose-benchmark": (
         "suspension_gym.envs.diagnosis.benchmark_cli",

@@ -119,7 +119,11 @@ def acceleration_psd(traces: Mapping[str, Any], scenario: str, out_dir: Path, we
 
 
 def tradeoff(sweeps: Mapping[str, Mapping[str, Any]], results: Mapping[str, Any], out_dir: Path) -> Path:
-    """Comfort vs road holding: passive damping sweep per scenario, every controller a point."""
+    """Comfort vs road holding: passive damping sweep per scenario, every controller a point.
+
+    A sweep entry may carry ``frontier_tire_load_rms`` / ``frontier_a_w_rms`` (the analytic
+    active frontier scaled to its road, :func:`.frontier.sweep_keys`); it is drawn dashed.
+    """
     plt = _plt()
     names = list(sweeps)
     fig, axes = plt.subplots(1, len(names), figsize=(5.2 * len(names), 4.3), squeeze=False)
@@ -129,6 +133,11 @@ def tradeoff(sweeps: Mapping[str, Mapping[str, Any]], results: Mapping[str, Any]
         ax.plot(sw["tire_load_rms"], sw["a_w_rms"], "k.-", lw=1, ms=4, label="passive sweep (simulated)")
         if "frf_tire_load_rms" in sw:
             ax.plot(sw["frf_tire_load_rms"], sw["frf_a_w_rms"], "k:", lw=1, label="passive sweep (FRF)")
+        if "frontier_tire_load_rms" in sw:  # from agents.frontier.sweep_keys
+            # Only the frontier's part over the sweep's tyre range, so the axes stay the sweep's.
+            t, a = np.asarray(sw["frontier_tire_load_rms"]), np.asarray(sw["frontier_a_w_rms"])
+            keep = t <= 1.05 * max(sw["tire_load_rms"])
+            ax.plot(t[keep], a[keep], "C3--", lw=1, label="best causal controller (LQR frontier)")
         for c, tl, aw in zip(sw["damping"][::4], sw["tire_load_rms"][::4], sw["a_w_rms"][::4]):
             ax.annotate(f"{c:.0f}", (tl, aw), fontsize=6, alpha=0.7)
         for i, p in enumerate(results["policies"]):

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ..envs.io import write_json_atomic, write_text_atomic
+from ..envs.io import write_atomic, write_json_atomic, write_text_atomic
 from .envtools import merge_kwargs
 from .hyperparams import RUN_KEYS, algorithm_class, load_hyperparams, validate
 from .learned import CONFIG_FILE, MODEL_FILE, NORMALIZE_FILE, STATS_FILE, SB3Policy, normalize_stats
@@ -224,20 +224,16 @@ class Trainer:
 
     def save(self, model_name: str = MODEL_FILE, stats_name: str = NORMALIZE_FILE,
              json_name: str = STATS_FILE) -> None:
-        from .callbacks import save_atomic
-
-        save_atomic(self.model.save, self.run_dir / model_name)
+        write_atomic(self.run_dir / model_name, self.model.save)
         if hasattr(self.venv, "obs_rms"):
-            save_atomic(self.venv.save, self.run_dir / stats_name)
+            write_atomic(self.run_dir / stats_name, self.venv.save)
             write_json_atomic(self.run_dir / json_name, normalize_stats(self.venv))
 
     def checkpoint(self, steps: int) -> None:
-        from .callbacks import save_atomic
-
         self.save(f"checkpoints/model_{steps}.zip", f"checkpoints/vecnormalize_{steps}.pkl",
                   f"checkpoints/obs_stats_{steps}.json")
         if hasattr(self.model, "save_replay_buffer"):
-            save_atomic(self.model.save_replay_buffer, self.run_dir / "checkpoints" / "replay_buffer.pkl")
+            write_atomic(self.run_dir / "checkpoints" / "replay_buffer.pkl", self.model.save_replay_buffer)
 
     def write_config(self) -> None:
         cfg = {"algo": self.algo, "env_id": self.env_id, "env_kwargs": self.env_kwargs, "seed": self.seed,

@@ -21,10 +21,12 @@ def write_atomic(path: str | os.PathLike, writer: Callable[[str], None]) -> Path
     """Create ``path`` by calling ``writer(tmp_path)`` on a temp file beside it, then renaming.
 
     The file gets the permissions a plain ``open()`` would give (``mkstemp`` makes 0600).
+    The temporary name ends with the target's suffix, because some writers derive the
+    format from it or append their own (SB3's ``model.save`` adds ``.zip`` otherwise).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{path.suffix}")
     os.close(fd)
     try:
         writer(tmp)

@@ -11,12 +11,48 @@
 # LQR gain, without it it passes 75-90 % within 20k steps. Without the 10x weight the half
 # car learns to run into the limit. Evaluation always uses the task itself (env_kwargs).
 #
-# Observations: the default sensors plus three signals a production system estimates
-# online - tyre deflection (from the wheel accelerometer and strut sensors), body velocity
-# (integrated accelerometer) and the Wk-weighted body acceleration (the ISO filter applied
-# to the accelerometer). With them a memoryless policy can reach 99 % of the LQR's
-# improvement (static output-feedback bound, see agents/benchmarks.py); without them 87 %.
+# Issue 4 result 1: SAC against the LQR bound with the same information. The observation is
+# the sensor set below plus the full state (vehicle, Wk filter and road states: what the
+# LQR feeds back); the sensor-only agent is QuarterCar-v0-sensors.
 suspension_gym/QuarterCar-v0:
+  n_timesteps: 200000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    full_state: true
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+    # Training roads are class C only. The episode's class is hidden from the agent and
+    # scales the cost-to-go 4x (B vs C), which the critic sees as noise; the optimal (LQR)
+    # gain does not depend on the class. Evaluation is on the defaults (B and C).
+    road: {iso_classes: [C]}
+  learning_rate: lin_0.001
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  # A linear actor (the LQR is linear in these signals) and a small critic learn fastest.
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
+  eval_freq: 10000
+  eval_episodes: 16
+  checkpoint_freq: 50000
+
+
+# The same agent on sensor-like observations only: the default sensors plus three signals a
+# production system estimates online - tyre deflection (from the wheel accelerometer and
+# strut sensors), body velocity (integrated accelerometer) and the Wk-weighted body
+# acceleration (the ISO filter applied to the accelerometer). A memoryless linear map of
+# them reaches 99 % of the LQR's improvement (static output-feedback bound,
+# agents/bounds.py; 98.5 % in simulation when fitted to the LQR's actions), but with this
+# partial observation the critic's Q(o, a) is not Markov and SAC plateaus at 75-85 %.
+QuarterCar-v0-sensors:
+  env: suspension_gym/QuarterCar-v0
   n_timesteps: 200000
   n_envs: 4
   policy: MlpPolicy

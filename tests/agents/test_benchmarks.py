@@ -1,0 +1,74 @@
+"""The agent benchmark's claim arithmetic and report (issue 4 section 4)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from suspension_gym.agents import benchmarks
+
+
+def _stat(mean):
+    return {"mean": mean, "ci_low": mean - 1.0, "ci_high": mean + 1.0}
+
+
+def _record(rewards, a_w, tyre, rear=None):
+    pols = {}
+    for p in rewards:
+        pols[p] = {"reward": _stat(rewards[p]), "a_w_rms": _stat(a_w[p]),
+                   "tire_load_ratio_rms": _stat(tyre[p]), "max_travel": _stat(0.02), "terminated": 0.0}
+        if rear is not None:
+            pols[p]["a_w_rms_seat_acc_rear"] = _stat(rear[p])
+    return {"env_id": "suspension_gym/QuarterCar-v0", "env_kwargs": {}, "n_test": 4, "policies": pols}
+
+
+def test_claims_share_of_lqr_gain_and_relative_metrics():
+    rec = _record({"passive": -1000.0, "optimised-passive": -900.0, "lqr": -800.0, "agent": -820.0},
+                  {"passive": 2.0, "optimised-passive": 1.5, "lqr": 1.4, "agent": 1.6},
+                  {"passive": 0.25, "optimised-passive": 0.3, "lqr": 0.24, "agent": 0.24})
+    c = benchmarks.claims("quarter", rec)["agent"]
+    assert c["lqr_gain_recovered"] == pytest.approx(0.9)
+    assert c["reward_minus_lqr"] == pytest.approx(-20.0)
+    assert c["a_w_vs_passive"] == pytest.approx(-0.2)
+    assert c["a_w_vs_optimised-passive"] == pytest.approx(1.6 / 1.5 - 1)
+    assert c["tire_load_vs_optimised-passive"] == pytest.approx(0.24 / 0.3 - 1)
+    assert np.isnan(c["a_w_vs_optimised-passive-road-holding"])  # that baseline was not run
+
+
+def test_ev_recovery_is_the_share_of_the_conversion_loss():
+    ice = _record({"passive": -1.0, "lqr": -0.5, "agent": -0.8}, {"passive": 1, "lqr": 1, "agent": 1},
+                  {"passive": 1, "lqr": 1, "agent": 1}, rear={"passive": 0.30, "lqr": 0.1, "agent": 0.25})
+    ev = _record({"passive": -1.0, "lqr": -0.5, "agent": -0.8}, {"passive": 1, "lqr": 1, "agent": 1},
+                 {"passive": 1, "lqr": 1, "agent": 1}, rear={"passive": 0.40, "lqr": 0.12, "agent": 0.35})
+    out = benchmarks.ev_recovery({"halfcar_ice": ice, "halfcar_ev": ev})
+    assert out["ev_comfort_loss_m_s2"] == pytest.approx(0.10)
+    assert out["agent_recovered"] == pytest.approx(0.5)
+    assert out["lqr_recovered"] == pytest.approx(2.8)
+    assert benchmarks.ev_recovery({"halfcar_ev": ev}) == {}
+
+
+def test_markdown_lists_every_policy_and_claim():
+    rec = _record({"passive": -1000.0, "lqr": -800.0, "agent": -850.0},
+                  {"passive": 2.0, "lqr": 1.4, "agent": 1.6}, {"passive": 0.25, "lqr": 0.24, "agent": 0.24})
+    rec["claims"] = benchmarks.claims("quarter", rec)
+    text = benchmarks.markdown({"quarter": rec})
+    for p in ("passive", "lqr", "agent"):
+        assert f"| {p} |" in text
+    assert "lqr_gain_recovered = +75.0 %" in text
+
+
+def test_unknown_experiment_is_an_error(tmp_path):
+    with pytest.raises(SystemExit, match="unknown experiment"):
+        benchmarks.main(["--only", "nope", "--out", str(tmp_path)])
+
+
+@pytest.mark.slow
+def test_scores_the_shipped_quarter_agent(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    benchmarks.main(["--only", "quarter", "--test-episodes", "2", "--out", str(tmp_path), "--runs",
+                     str(tmp_path / "runs")])
+    rec = json.loads((tmp_path / "experiments" / "quarter.json").read_text())
+    assert {"passive", "lqr", "agent"} <= set(rec["policies"])
+    assert np.isfinite(rec["claims"]["agent"]["lqr_gain_recovered"])
+    assert rec["frontier_gains"]["env_effort"]["reward_optimal_passive"]["gain"] < 0
+    assert (tmp_path / "benchmark.md").is_file()
