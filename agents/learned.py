@@ -40,12 +40,19 @@ class SB3Policy(Policy):
         VecNormalize's clipping and variance floor.
     env_kwargs:
         Environment keywords the agent was trained with (observation set, effects...).
+    action_mode:
+        What the network output means (:mod:`.actions`): ``"absolute"`` env actions or
+        ``"increment"`` s of the delivered actuator force, converted at each :meth:`act`.
     """
 
     def __init__(self, model: Any, obs_mean: np.ndarray | None = None, obs_var: np.ndarray | None = None,
                  clip_obs: float = 10.0, epsilon: float = 1e-8, env_kwargs: Mapping[str, Any] | None = None,
-                 name: str = "agent", env_id: str | None = None) -> None:
+                 name: str = "agent", env_id: str | None = None, action_mode: str | None = None) -> None:
+        from .actions import check_mode
+
         self.model = model
+        self.action_mode = check_mode(action_mode)
+        self._transform = None
         self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, dtype=np.float64)
         self.obs_var = None if obs_var is None else np.asarray(obs_var, dtype=np.float64)
         self.clip_obs = float(clip_obs)
@@ -69,10 +76,18 @@ class SB3Policy(Policy):
             raise ValueError(f"agent {self.name!r} expects observations of shape {expected}, the env gives "
                              f"{space.shape}: evaluate it with the env keywords it was trained with "
                              f"({self.env_kwargs})")
+        from .actions import action_transform
+
+        self._transform = action_transform(self.action_mode, env)
 
     def act(self, obs: np.ndarray, info: Mapping[str, Any] | None = None) -> np.ndarray:
         action, _ = self.model.predict(self.normalize(obs), deterministic=True)
-        return np.asarray(action, dtype=np.float32)
+        action = np.asarray(action, dtype=np.float32)
+        if self._transform is not None:
+            return self._transform(action, obs)
+        if self.action_mode != "absolute":
+            raise RuntimeError(f"agent {self.name!r} ({self.action_mode} actions) needs reset(env) first")
+        return action
 
 
 def _algo_of(name: str):
@@ -110,7 +125,8 @@ def load_agent(path: str | os.PathLike, name: str | None = None, checkpoint: str
     if stats is not None:
         mean, var, clip, eps = stats["mean"], stats["var"], stats["clip_obs"], stats["epsilon"]
     return SB3Policy(model, mean, var, clip, eps, env_kwargs=cfg.get("env_kwargs", {}),
-                     name=name or cfg.get("name") or run.name, env_id=cfg.get("env_id"))
+                     name=name or cfg.get("name") or run.name, env_id=cfg.get("env_id"),
+                     action_mode=(cfg.get("hyperparams") or {}).get("action"))
 
 
 def normalize_stats(vec_normalize: Any) -> dict[str, Any] | None:

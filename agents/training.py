@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from ..envs.io import write_atomic, write_json_atomic, write_text_atomic
+from .actions import action_transform, check_mode, wrap_vec_env
 from .envtools import merge_kwargs
 from .hyperparams import RUN_KEYS, algorithm_class, load_hyperparams, validate
 from .learned import CONFIG_FILE, MODEL_FILE, NORMALIZE_FILE, STATS_FILE, SB3Policy, normalize_stats
@@ -128,6 +129,7 @@ class Trainer:
         self.command = command or " ".join(sys.argv)
         self.progress = progress
         self.total = int(self.hp.get("n_timesteps", 200_000))
+        self.action_mode = check_mode(self.hp.get("action"))
         self.model = None
         self.venv = None
         self.history: list[dict] = []
@@ -166,6 +168,7 @@ class Trainer:
         cls = algorithm_class(self.algo)
         n_envs = int(self.hp.get("n_envs", 1))
         venv = make_vec_env(self.env_id, n_envs, self.train_kwargs, self.seed)
+        venv = wrap_vec_env(venv, action_transform(self.action_mode, venv))
         ckpt = self._latest_checkpoint() if resume else None
         stats = None
         if resume:
@@ -218,9 +221,11 @@ class Trainer:
         """The current model as a policy with the current observation statistics."""
         vn = self.venv if hasattr(self.venv, "obs_rms") else None
         if vn is None:
-            return SB3Policy(self.model, env_kwargs=self.env_kwargs, env_id=self.env_id)
+            return SB3Policy(self.model, env_kwargs=self.env_kwargs, env_id=self.env_id,
+                             action_mode=self.action_mode)
         return SB3Policy(self.model, vn.obs_rms.mean.copy(), vn.obs_rms.var.copy(), vn.clip_obs, vn.epsilon,
-                         env_kwargs=self.env_kwargs, env_id=self.env_id, name=self.run_dir.name)
+                         env_kwargs=self.env_kwargs, env_id=self.env_id, name=self.run_dir.name,
+                         action_mode=self.action_mode)
 
     def save(self, model_name: str = MODEL_FILE, stats_name: str = NORMALIZE_FILE,
              json_name: str = STATS_FILE) -> None:

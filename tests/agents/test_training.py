@@ -110,3 +110,25 @@ def test_ppo_trains(tmp_path):
     trainer.setup()
     assert trainer.learn() == "finished"
     assert load_agent(tmp_path / "run").act(np.zeros((3, 7), dtype=np.float32)).shape == (3, 1)
+
+
+def test_incremental_action_agent_trains_saves_and_applies_its_head(tmp_path):
+    from suspension_gym.agents.actions import action_transform
+    from suspension_gym.agents.envtools import make_env
+
+    kwargs = {"effects": {"actuator_limits": {"max_force": 1000.0, "max_rate": 20000.0}},
+              "observations": ["body_acc", "susp_defl", "susp_vel", "actuator_force"]}
+    hp = _tiny("sac", eval_freq=0, checkpoint_freq=0, action="increment", env_kwargs=kwargs)
+    trainer = Trainer("sac", hp, tmp_path / "run", progress=False)
+    trainer.setup()
+    assert trainer.learn() == "finished"
+    agent = load_agent(tmp_path / "run")
+    assert agent.action_mode == "increment"
+    env = make_env(ENV, 3, **kwargs)
+    obs, _ = env.reset(seed=5)
+    agent.reset(env)
+    raw, _ = agent.model.predict(agent.normalize(obs), deterministic=True)
+    np.testing.assert_allclose(agent.act(obs), action_transform("increment", env)(raw, obs))
+    assert np.all(np.isfinite(rollout(ENV, agent, [1, 2], kwargs).reward))
+    with pytest.raises(ValueError, match="action"):
+        validate("sac", {"action": "relative"})
