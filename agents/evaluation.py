@@ -134,7 +134,8 @@ def damping_sweep(env_id: str, suite: Suite, scenarios: Sequence[str],
     Simulated on the scenario's own seeded roads (the points of the evaluated policies are
     directly comparable), and for linear models also from the frequency response over the
     ISO 8608 band (the infinitely long road). Returns per scenario ``damping`` [N s/m, mean
-    over struts], ``a_w_rms`` [m/s^2], ``tire_load_rms`` [-] (and ``frf_*``).
+    over struts], ``a_w_rms`` [m/s^2], ``tire_load_rms`` [-] (and ``frf_*``, and for linear
+    models the LQR frontier ``frontier_*`` of :mod:`.frontier` scaled to the road).
     """
     from tqdm.auto import tqdm
 
@@ -151,6 +152,7 @@ def damping_sweep(env_id: str, suite: Suite, scenarios: Sequence[str],
     nominal = np.array([getattr(base.params, f) for f in fields])
     linear = core.asm.nominal.build().is_linear
     out: dict[str, dict[str, Any]] = {}
+    frontier = None
     bar = tqdm(total=len(scenarios) * len(factors), desc="damping sweep", disable=not progress, unit="run")
     for name in scenarios:
         sc = suite.scenario(name)
@@ -175,6 +177,16 @@ def damping_sweep(env_id: str, suite: Suite, scenarios: Sequence[str],
                 frf["frf_tire_load_rms"].append(holding(params))
             bar.update()
         out[name] = {**rows, **({k: v for k, v in frf.items() if v})}
+        if use_frf:
+            # The best controller without preview on this road (the frontier is computed once:
+            # every RMS scales with the road intensity).
+            if frontier is None:
+                from .frontier import active_frontier
+
+                frontier = active_frontier(env_id, env_kwargs)
+            from .frontier import sweep_keys
+
+            out[name].update(sweep_keys(frontier, sc.road["iso_class"], sc.speed))
     bar.close()
     return out
 
