@@ -14,6 +14,11 @@ this project's runs (QuarterCar-v0, 20-100 kN/s) SAC learned some 10 % over pass
 steps and then lost it again. With increments every output is reachable and has its own
 effect. The delivered force must be observed (the ``actuator_force`` observation).
 
+``lqr_residual``: the output is added to the clipped LQR's action (residual policy learning,
+Johannink et al. 2019): the untrained agent *is* the LQR, and training only has to learn
+what the LQR gets wrong where it is not optimal (limits, bump stops, lift-off). It needs the
+full state in the observation (``full_state: true``), which the LQR feeds back.
+
 The transform belongs to the agent (its action head), not to the environment: baselines keep
 driving the env with absolute commands, and a saved agent applies it by itself at
 evaluation (:class:`~.learned.SB3Policy`).
@@ -29,7 +34,7 @@ import numpy as np
 
 from . import envtools
 
-ACTION_MODES = ("absolute", "increment")
+ACTION_MODES = ("absolute", "increment", "lqr_residual")
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,6 +57,20 @@ class IncrementalAction:
         return np.clip(command / self.scale, -1.0, 1.0).astype(np.float32)
 
 
+class LQRResidualAction:
+    """``env action = clip(lqr(obs) + a, -1, 1)`` with the env's own clipped LQR (:mod:`.baselines`)."""
+
+    def __init__(self, env: Any) -> None:
+        from .baselines import LQRPolicy
+
+        self.lqr = LQRPolicy(name="lqr-base")
+        self.lqr.reset(env)
+
+    def __call__(self, action: np.ndarray, raw_obs: np.ndarray) -> np.ndarray:
+        base = self.lqr.act(np.asarray(raw_obs, dtype=np.float64))
+        return np.clip(base + np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
+
+
 def check_mode(mode: str | None) -> str:
     """The action mode, validated (``None`` = ``"absolute"``)."""
     mode = mode or "absolute"
@@ -60,12 +79,17 @@ def check_mode(mode: str | None) -> str:
     return mode
 
 
-def action_transform(mode: str | None, env: Any) -> IncrementalAction | None:
+def action_transform(mode: str | None, env: Any) -> IncrementalAction | LQRResidualAction | None:
     """The transform of ``mode`` for ``env`` (single, vector or SB3-adapted); None = identity."""
     if check_mode(mode) == "absolute":
         return None
     env = _suspension_env(env)
     core = envtools.core_of(env)
+    if mode == "lqr_residual":
+        if not core.options.full_state:
+            raise ValueError("action: lqr_residual needs the full state in the observation "
+                             "(full_state: true)")
+        return LQRResidualAction(env)
     names = list(core.layout.obs_names)
     index = np.array([i for i, n in enumerate(names) if n.startswith("actuator_force")], dtype=int)
     if index.size != core.na:
@@ -95,7 +119,7 @@ def _suspension_env(env: Any) -> Any:
     raise ValueError(f"{type(env).__name__} does not wrap a suspension_gym environment")
 
 
-def wrap_vec_env(venv: Any, transform: IncrementalAction | None) -> Any:
+def wrap_vec_env(venv: Any, transform: IncrementalAction | LQRResidualAction | None) -> Any:
     """An SB3 VecEnv whose ``step`` takes network outputs (``venv`` itself for the identity)."""
     if transform is None:
         return venv

@@ -33,7 +33,7 @@ RUN_KEYS: dict[str, str] = {
     "eval_episodes": "episodes per periodic evaluation",
     "checkpoint_freq": "environment steps between checkpoints (0: only at the end)",
     "action_noise": "TD3/SAC: {type: normal|ornstein_uhlenbeck, sigma: float}",
-    "action": "what the network output means: absolute (default) or increment (see agents.actions)",
+    "action": "what the network output means: absolute (default), increment or lqr_residual (agents.actions)",
 }
 """Keys that configure the run rather than the algorithm."""
 
@@ -80,8 +80,9 @@ def validate(algo: str, section: Mapping[str, Any], origin: str = "<config>") ->
                          f"{cls.__name__} keys: {sorted(algo_keys)}")
     if "normalize" in section and not isinstance(section["normalize"], bool | Mapping):
         raise ValueError(f"{origin}: normalize must be true/false or a mapping")
-    if section.get("action") not in (None, "absolute", "increment"):
-        raise ValueError(f"{origin}: action must be absolute or increment, got {section['action']!r}")
+    if section.get("action") not in (None, "absolute", "increment", "lqr_residual"):
+        raise ValueError(f"{origin}: action must be absolute, increment or lqr_residual, "
+                         f"got {section['action']!r}")
     for key in ("env_kwargs", "train_env_kwargs", "policy_kwargs"):
         if key in section and not isinstance(section[key], Mapping):
             raise ValueError(f"{origin}: {key} must be a mapping")

@@ -48,3 +48,20 @@ def test_full_increments_ramp_the_delivered_force_at_the_slew_rate():
     # +200 N per 10 ms step (20 kN/s) up to the 1000 N limit, in every sub-environment.
     expected = np.minimum(200.0 * np.arange(1, 8), 1000.0)
     np.testing.assert_allclose(np.array(forces), np.repeat(expected[:, None], 3, axis=1), atol=1e-3)
+
+
+def test_lqr_residual_head_is_the_clipped_lqr_at_zero_output():
+    from suspension_gym.agents.baselines import LQRPolicy
+
+    with pytest.raises(ValueError, match="full_state"):
+        action_transform("lqr_residual", make_env(ENV, 2, **LIMITS))
+    env = make_env(ENV, 3, **LIMITS, full_state=True)
+    obs, _ = env.reset(seed=1)
+    for _ in range(30):
+        obs, *_ = env.step(np.zeros((3, 1), dtype=np.float32))
+    head = action_transform("lqr_residual", env)
+    lqr = LQRPolicy()
+    lqr.reset(env)
+    np.testing.assert_allclose(head(np.zeros((3, 1)), obs), lqr.act(obs))
+    shifted = head(np.full((3, 1), 0.25), obs)
+    np.testing.assert_allclose(shifted, np.clip(lqr.act(obs) + 0.25, -1, 1), rtol=1e-6)
