@@ -63,7 +63,8 @@ def score(env_id: str, policy, env_kwargs: dict, n: int) -> dict[str, Any]:
     from .stats import mean_ci
 
     res = rollout(env_id, policy, _test_seeds(n), env_kwargs)
-    out = {"reward": mean_ci(res.reward), "terminated": float(np.mean(res.terminated))}
+    out = {"reward": mean_ci(res.reward), "terminated": float(np.mean(res.terminated)),
+           "episode_rewards": [float(r) for r in res.reward]}
     for k, v in res.metrics.items():
         if k.startswith(METRICS):
             out[k] = mean_ci(v)
@@ -161,6 +162,17 @@ def _m(record: dict, policy: str, metric: str) -> float:
     return float("nan") if p is None or metric not in p else float(p[metric]["mean"])
 
 
+def _paired(rec: dict, a: str, b: str) -> dict[str, float] | None:
+    """Mean and 95 % interval of the per-episode reward difference ``a - b`` (None if unavailable)."""
+    from .stats import mean_ci
+
+    ea = rec["policies"].get(a, {}).get("episode_rewards")
+    eb = rec["policies"].get(b, {}).get("episode_rewards")
+    if not ea or not eb or len(ea) != len(eb):
+        return None
+    return mean_ci(np.subtract(ea, eb))
+
+
 def claims(name: str, rec: dict) -> dict[str, Any]:
     """The issue's numbers for one experiment (NaN where a policy is missing)."""
     out: dict[str, Any] = {}
@@ -171,6 +183,11 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
         gain = r["lqr"] - r["passive"]
         c = {"lqr_gain_recovered": (r[agent] - r["passive"]) / gain if gain else float("nan"),
              "reward_minus_lqr": r[agent] - r["lqr"]}
+        paired = _paired(rec, agent, "lqr")
+        if paired is not None:
+            # Same test episodes for both: the per-episode difference removes the road-to-road
+            # spread that dominates each policy's own interval.
+            c["reward_minus_lqr_ci_low"], c["reward_minus_lqr_ci_high"] = paired["ci_low"], paired["ci_high"]
         aw, tl = _m(rec, agent, "a_w_rms"), _m(rec, agent, "tire_load_ratio_rms")
         for ref in ("passive", "optimised-passive", "optimised-passive-road-holding"):
             c[f"a_w_vs_{ref}"] = aw / _m(rec, ref, "a_w_rms") - 1

@@ -35,6 +35,17 @@ def test_claims_share_of_lqr_gain_and_relative_metrics():
     assert np.isnan(c["a_w_vs_optimised-passive-road-holding"])  # that baseline was not run
 
 
+def test_paired_difference_uses_the_same_episodes():
+    rec = _record({"passive": -1000.0, "lqr": -800.0, "agent": -790.0}, {"passive": 2, "lqr": 1, "agent": 1},
+                  {"passive": 1, "lqr": 1, "agent": 1})
+    road = np.array([-500.0, -800.0, -1100.0, -800.0])  # the road-to-road spread, common to both
+    rec["policies"]["lqr"]["episode_rewards"] = road.tolist()
+    rec["policies"]["agent"]["episode_rewards"] = (road + np.array([9.0, 11.0, 10.0, 10.0])).tolist()
+    c = benchmarks.claims("limits", rec)["agent"]
+    assert c["reward_minus_lqr_ci_low"] > 0  # significant although each interval spans 600
+    assert c["reward_minus_lqr_ci_low"] < 10.0 < c["reward_minus_lqr_ci_high"]
+
+
 def test_ev_recovery_is_the_share_of_the_conversion_loss():
     ice = _record({"passive": -1.0, "lqr": -0.5, "agent": -0.8}, {"passive": 1, "lqr": 1, "agent": 1},
                   {"passive": 1, "lqr": 1, "agent": 1}, rear={"passive": 0.30, "lqr": 0.1, "agent": 0.25})
