@@ -83,16 +83,27 @@ QuarterCar-v0-sensors:
 # Issue 4 result 2: the same car with nonlinear effects, where LQR is no longer optimal. The
 # force is limited to 1000 N and 20 kN/s, soft bump stops engage after 50 mm of travel (the
 # episode ends at 80 mm) and the tyre can leave the road.
+#
+# The agent is a residual on the clipped LQR (action: lqr_residual, agents/actions.py): its
+# output is added to the LQR's action, so it starts as the LQR and learns the corrections.
+# Plain SAC (linear or [64, 64] actor, sensor or full-state observations, increments of the
+# delivered force, lower target entropy, TD3) never beat the clipped LQR here: with the
+# slew limit every run learned ~4-15 % over passive in 20k steps and then drifted back
+# towards passive. The residual agent shows the same drift after 20k steps (the best
+# periodic evaluation is shipped; see the benchmark notes).
 QuarterCar-v0-limits:
   env: suspension_gym/QuarterCar-v0
   n_timesteps: 100000
   n_envs: 4
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: false}
+  action: lqr_residual
   env_kwargs:
-    # actuator_force: the force the rate-limited actuator actually delivers (hidden otherwise).
+    # actuator_force: the force the rate-limited actuator actually delivers (hidden otherwise);
+    # full_state: what the LQR of the residual head feeds back.
     observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed,
                    actuator_force]
+    full_state: true
     effects:
       actuator_limits: {max_force: 1000.0, max_rate: 20000.0}
       bump_stop: {clearance: 0.05, stiffness: 100000.0}
@@ -102,7 +113,7 @@ QuarterCar-v0-limits:
     termination: {travel: penalize}
     reward: {travel: 10.0}
     road: {iso_classes: [C]}
-  learning_rate: lin_0.001
+  learning_rate: 0.0003
   buffer_size: 100000
   batch_size: 256
   gamma: 0.98
@@ -110,9 +121,8 @@ QuarterCar-v0-limits:
   train_freq: 1
   gradient_steps: 2
   learning_starts: 5000
-  # Neither this linear actor nor an MLP actor ([64, 64]) beat the passive car here within
-  # 100k steps (issue 4 result 2 is not met; see the benchmark notes).
-  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
+  target_entropy: -3.0
+  policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
   eval_freq: 10000
   eval_episodes: 16
   checkpoint_freq: 50000

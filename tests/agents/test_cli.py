@@ -34,9 +34,12 @@ def test_evaluate_rejects_unknown_policies(tmp_path):
 def test_shipped_agents_load_and_act():
     import numpy as np
 
-    runs = shipped_agents(ENV)
-    if not runs:
-        pytest.skip("no shipped models for QuarterCar-v0")
+    from suspension_gym.agents.envtools import make_env
+
+    assert {r.name for r in shipped_agents(ENV)} >= {"quarter", "quarter_sensors", "limits"}
     for agent in make_policies("shipped", ENV):
-        n = agent.model.observation_space.shape[0]
-        assert agent.act(np.zeros((2, n), dtype=np.float32)).shape == (2, 1)
+        env = make_env(ENV, 2, **agent.env_kwargs)
+        obs, _ = env.reset(seed=0)
+        agent.reset(env)
+        action = agent.act(obs)
+        assert action.shape == (2, 1) and np.all(np.abs(action) <= 1.0)
