@@ -128,7 +128,8 @@ QuarterCar-v0-limits:
   checkpoint_freq: 50000
 
 # Issue 4 result 3: the seed 001 half car. HalfCar-v0's default vehicle is the EV conversion
-# (seed001_ev); this key trains the unconverted car for the comparison.
+# (seed001_ev); HalfCar-v0-ice trains the unconverted car for the comparison. Observations:
+# the seat, body, wheel, strut and tyre sensors plus the full state.
 suspension_gym/HalfCar-v0:
   n_timesteps: 150000
   n_envs: 4
@@ -138,6 +139,7 @@ suspension_gym/HalfCar-v0:
     observations: [seat_acc_front, seat_acc_rear, body_acc_front, body_acc_rear, wheel_acc_front,
                    wheel_acc_rear, susp_defl_front, susp_defl_rear, susp_vel_front, susp_vel_rear,
                    tire_defl_front, tire_defl_rear, seat_acc_front_w, seat_acc_rear_w, speed]
+    full_state: true
   train_env_kwargs:
     termination: {travel: penalize}
   learning_rate: 0.0003
@@ -150,8 +152,10 @@ suspension_gym/HalfCar-v0:
   learning_starts: 5000
   # With the 10x travel weight of the quarter car the half car's actor saturated early and
   # pitched the body into the travel limit for good; here the travel term keeps its task
-  # weight and VecNormalize scales the rewards.
-  policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
+  # weight and VecNormalize scales the rewards. A linear actor on the full state (the LQR's
+  # information) reaches ~100 % of the LQR's gain; a [64, 64] actor on the sensors alone
+  # reached ~36 % in 150k steps.
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
   eval_freq: 25000
   eval_episodes: 16
   checkpoint_freq: 50000
@@ -167,6 +171,7 @@ HalfCar-v0-ice:
     observations: [seat_acc_front, seat_acc_rear, body_acc_front, body_acc_rear, wheel_acc_front,
                    wheel_acc_rear, susp_defl_front, susp_defl_rear, susp_vel_front, susp_vel_rear,
                    tire_defl_front, tire_defl_rear, seat_acc_front_w, seat_acc_rear_w, speed]
+    full_state: true
   train_env_kwargs:
     termination: {travel: penalize}
   learning_rate: 0.0003
@@ -179,8 +184,10 @@ HalfCar-v0-ice:
   learning_starts: 5000
   # With the 10x travel weight of the quarter car the half car's actor saturated early and
   # pitched the body into the travel limit for good; here the travel term keeps its task
-  # weight and VecNormalize scales the rewards.
-  policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
+  # weight and VecNormalize scales the rewards. A linear actor on the full state (the LQR's
+  # information) reaches ~100 % of the LQR's gain; a [64, 64] actor on the sensors alone
+  # reached ~36 % in 150k steps.
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
   eval_freq: 25000
   eval_episodes: 16
   checkpoint_freq: 50000
