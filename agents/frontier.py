@@ -338,12 +338,9 @@ def format_table(report: Mapping[str, Any]) -> str:
 
 def plot(report: Mapping[str, Any], path) -> Any:
     """Tyre-load ratio vs a_w: passive sweep (damping labels), frontiers and reference points."""
-    import matplotlib
+    from ..envs.io import agg_pyplot, save_figure_atomic
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..envs.io import save_figure_atomic
+    plt = agg_pyplot()
 
     p = report["passive"]
     fig, ax = plt.subplots(figsize=(6.4, 4.8))

@@ -8,31 +8,13 @@ from typing import Any
 
 import numpy as np
 
+from ..envs.io import agg_pyplot, save_figure_atomic
 from .report import METRICS
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path: Path) -> Path:
-    """Write the figure to a temporary PNG and rename it (atomic), then close it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    tmp.replace(path)
-    _plt().close(fig)
-    return path
 
 
 def metric_bars(results: Mapping[str, Any], metric: str, out_dir: Path) -> Path:
     """Grouped bars (scenarios x policies) of one metric with 95 % intervals."""
-    plt = _plt()
+    plt = agg_pyplot()
     summary, policies, scenarios = results["summary"], results["policies"], results["scenarios"]
     label, unit, _ = METRICS[metric]
     width = 0.8 / max(len(policies), 1)
@@ -48,7 +30,7 @@ def metric_bars(results: Mapping[str, Any], metric: str, out_dir: Path) -> Path:
     ax.set_title(f"{results['env_id']}: {label} (mean, 95 % CI over seeds)")
     ax.legend(fontsize=7, ncol=min(4, len(policies)))
     ax.grid(axis="y", alpha=0.3)
-    return _save(fig, out_dir / f"bars_{metric}.png")
+    return save_figure_atomic(fig, out_dir / f"bars_{metric}.png")
 
 
 def worst_obstacle(results: Mapping[str, Any], reference: str = "passive") -> str | None:
@@ -65,7 +47,7 @@ def time_histories(traces: Mapping[str, Any], scenario: str, out_dir: Path) -> P
     """Weighted comfort signal, tyre-load ratio, deflection and force vs time (first seed)."""
     if scenario not in traces:
         return None
-    plt = _plt()
+    plt = agg_pyplot()
     data = {k: v for k, v in traces[scenario].items() if not k.startswith("_")}
     dt = traces[scenario]["_dt"]
     first = next(iter(data.values()))
@@ -81,7 +63,7 @@ def time_histories(traces: Mapping[str, Any], scenario: str, out_dir: Path) -> P
     axes[0, 0].legend(fontsize=7, ncol=4)
     axes[0, 0].set_title(f"{scenario}: time histories (first seed)")
     axes[-1, 0].set_xlabel("time [s]")
-    return _save(fig, out_dir / f"time_history_{scenario}.png")
+    return save_figure_atomic(fig, out_dir / f"time_history_{scenario}.png")
 
 
 def acceleration_psd(traces: Mapping[str, Any], scenario: str, out_dir: Path, weighting: str = "Wk"
@@ -91,7 +73,7 @@ def acceleration_psd(traces: Mapping[str, Any], scenario: str, out_dir: Path, we
 
     if scenario not in traces:
         return None
-    plt = _plt()
+    plt = agg_pyplot()
     data = {k: v for k, v in traces[scenario].items() if not k.startswith("_")}
     fs = 1.0 / traces[scenario]["_dt"]
     first = next(iter(data.values()))
@@ -115,7 +97,7 @@ def acceleration_psd(traces: Mapping[str, Any], scenario: str, out_dir: Path, we
         tw.set_ylabel(f"|{weighting}|^2 [-]")
         ax.legend(fontsize=7)
         ax.set_title(f"{scenario}: {sig}")
-    return _save(fig, out_dir / f"psd_{scenario}.png")
+    return save_figure_atomic(fig, out_dir / f"psd_{scenario}.png")
 
 
 def tradeoff(sweeps: Mapping[str, Mapping[str, Any]], results: Mapping[str, Any], out_dir: Path) -> Path:
@@ -124,7 +106,7 @@ def tradeoff(sweeps: Mapping[str, Mapping[str, Any]], results: Mapping[str, Any]
     A sweep entry may carry ``frontier_tire_load_rms`` / ``frontier_a_w_rms`` (the analytic
     active frontier scaled to its road, :func:`.frontier.sweep_keys`); it is drawn dashed.
     """
-    plt = _plt()
+    plt = agg_pyplot()
     names = list(sweeps)
     fig, axes = plt.subplots(1, len(names), figsize=(5.2 * len(names), 4.3), squeeze=False)
     markers = "osD^v<>PX*hp"
@@ -153,7 +135,7 @@ def tradeoff(sweeps: Mapping[str, Mapping[str, Any]], results: Mapping[str, Any]
         ax.set_title(f"{sc} (damping in N s/m)")
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7)
-    return _save(fig, out_dir / "tradeoff.png")
+    return save_figure_atomic(fig, out_dir / "tradeoff.png")
 
 
 def write_all(results: Mapping[str, Any], traces: Mapping[str, Any], sweeps: Mapping[str, Any] | None,

@@ -48,6 +48,20 @@ def write_json_atomic(path: str | os.PathLike, data: Any) -> Path:
     return write_text_atomic(path, json.dumps(data, indent=2, default=_default) + "\n")
 
 
+def agg_pyplot():
+    """``matplotlib.pyplot`` on the Agg backend, imported on first use.
+
+    Lazily, so commands that write no figures never pay for matplotlib; Agg, so they need
+    no display.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
 def save_figure_atomic(fig, path: str | os.PathLike, dpi: int = 110) -> Path:
     """Save a matplotlib figure as PNG atomically and close it."""
     import matplotlib.pyplot as plt

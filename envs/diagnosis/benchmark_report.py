@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from ..io import agg_pyplot
 from .benchmark import NONE, confusion
 from .files import save_figure_atomic, write_json_atomic, write_text_atomic
 from .synthetic import HIDDEN_NAMES
@@ -62,11 +63,7 @@ def _markdown(results: list[dict], summary: dict[str, Any]) -> str:
 
 
 def _plot(results: list[dict], path: Path) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = agg_pyplot()
     mat = confusion(results)
     labels = [NONE, *HIDDEN_NAMES]
     m = np.array([[mat[h][c] for c in labels] for h in labels], dtype=float)
@@ -83,10 +80,7 @@ def _plot(results: list[dict], path: Path) -> Path:
     ax.set_ylabel("hidden")
     ax.set_title("diagnose-benchmark: hidden vs selected")
     fig.tight_layout()
-    try:
-        return save_figure_atomic(fig, path)
-    finally:
-        plt.close(fig)
+    return save_figure_atomic(fig, path)
 
 
 def write_benchmark(results: list[dict], summary: dict[str, Any], out_dir: str | os.PathLike,

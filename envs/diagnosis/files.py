@@ -9,7 +9,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from ..io import write_atomic, write_text_atomic
+from ..io import save_figure_atomic, write_text_atomic
 
 __all__ = ["jsonable", "save_figure_atomic", "write_json_atomic", "write_text_atomic"]
 
@@ -33,7 +33,3 @@ def write_json_atomic(path: str | os.PathLike, data: Any) -> Path:
     """Write ``data`` as indented JSON atomically (NaN/inf become ``null``)."""
     return write_text_atomic(path, json.dumps(jsonable(data), indent=2) + "\n")
 
-
-def save_figure_atomic(fig, path: str | os.PathLike, dpi: int = 110) -> Path:
-    """Save a matplotlib figure as PNG atomically (the caller closes it)."""
-    return write_atomic(path, lambda tmp: fig.savefig(tmp, format="png", dpi=dpi))

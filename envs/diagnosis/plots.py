@@ -8,24 +8,16 @@ from typing import Any
 
 import numpy as np
 
+from ..io import agg_pyplot
 from .files import save_figure_atomic
 
 WINDOWS_PLOTTED = 3
 """Worst windows drawn in ``windows.png``."""
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_bands(report: dict[str, Any], path: str | os.PathLike) -> Path:
     """Per-band holdout gap before and after, one panel per channel, noise floor dashed."""
-    plt = _pyplot()
+    plt = agg_pyplot()
     chans = report["channels"]
     bands = report["localization"]["bands"]
     fig, axes = plt.subplots(len(chans), 1, figsize=(8, 2.4 * len(chans)), sharex=True, squeeze=False)
@@ -43,15 +35,12 @@ def plot_bands(report: dict[str, Any], path: str | os.PathLike) -> Path:
     axes[-1, 0].set_xlabel("1/3-octave band centre [Hz]")
     fig.suptitle("Holdout gap per frequency band")
     fig.tight_layout()
-    try:
-        return save_figure_atomic(fig, path)
-    finally:
-        plt.close(fig)
+    return save_figure_atomic(fig, path)
 
 
 def plot_regimes(report: dict[str, Any], path: str | os.PathLike) -> Path:
     """Holdout gap per operating regime (residual RMS over the channel RMS), before and after."""
-    plt = _pyplot()
+    plt = agg_pyplot()
     regs = report["localization"]["regimes"]
     fig, ax = plt.subplots(figsize=(8, 3.6))
     x = np.arange(len(regs))
@@ -63,15 +52,12 @@ def plot_regimes(report: dict[str, Any], path: str | os.PathLike) -> Path:
     ax.legend(fontsize=8)
     ax.set_title("Holdout gap per operating regime")
     fig.tight_layout()
-    try:
-        return save_figure_atomic(fig, path)
-    finally:
-        plt.close(fig)
+    return save_figure_atomic(fig, path)
 
 
 def plot_windows(diag, report: dict[str, Any], path: str | os.PathLike) -> Path:
     """Measured, nominal and augmented responses in the worst holdout windows."""
-    plt = _pyplot()
+    plt = agg_pyplot()
     wins = report["localization"]["windows"][:WINDOWS_PLOTTED]
     chans = report["channels"]
     rows = max(1, len(wins))
@@ -94,7 +80,4 @@ def plot_windows(diag, report: dict[str, Any], path: str | os.PathLike) -> Path:
                 ax.set_xlabel("time [s]")
     axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
-    try:
-        return save_figure_atomic(fig, path)
-    finally:
-        plt.close(fig)
+    return save_figure_atomic(fig, path)

@@ -10,19 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import save_figure_atomic
+from ..io import agg_pyplot, save_figure_atomic
 from .items import SeedResult
-
-
-def _plt():
-    # Import lazily and force Agg: the CLI must not need a display, nor pay for
-    # matplotlib when run with --no-figures.
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def save_figure(fig, path: Path) -> Path:
@@ -31,7 +20,7 @@ def save_figure(fig, path: Path) -> Path:
 
 
 def seed003(result: SeedResult, out: Path) -> list[Path]:
-    plt = _plt()
+    plt = agg_pyplot()
     d = result.data
     paths = []
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
@@ -86,7 +75,7 @@ def seed003(result: SeedResult, out: Path) -> list[Path]:
 
 
 def seed001(result: SeedResult, out: Path) -> list[Path]:
-    plt = _plt()
+    plt = agg_pyplot()
     d = result.data
     t = d["time"]
     cases = sorted({c for (_, c, _) in d["acc"]}, key=["step_up", "step_down", "cosine", "speed_bump"].index)
@@ -106,7 +95,7 @@ def seed001(result: SeedResult, out: Path) -> list[Path]:
 
 
 def seed002(result: SeedResult, out: Path) -> list[Path]:
-    plt = _plt()
+    plt = agg_pyplot()
     d = result.data
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     for m, psds in d["analytic"].items():
@@ -122,7 +111,7 @@ def seed002(result: SeedResult, out: Path) -> list[Path]:
 
 
 def seed000(result: SeedResult, out: Path) -> list[Path]:
-    plt = _plt()
+    plt = agg_pyplot()
     d = result.data
     paths = []
     fig, ax = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
