@@ -16,7 +16,7 @@ Names load on first use, so the command-line parser does not import torch or SB3
 
 from __future__ import annotations
 
-import importlib
+from .._lazy import lazy_exports
 
 _EXPORTS: dict[str, str] = {
     "Policy": "policy", "ConstantPolicy": "policy", "passive_policy": "policy",
@@ -29,17 +29,4 @@ _EXPORTS: dict[str, str] = {
     "rollout": "rollout",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())

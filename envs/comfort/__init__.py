@@ -15,7 +15,7 @@ The names below are loaded on first use, so importing the package (as the
 
 from __future__ import annotations
 
-import importlib
+from ..._lazy import lazy_exports
 
 _EXPORTS: dict[str, str] = {
     "WEIGHTINGS": "weighting",
@@ -49,17 +49,4 @@ _EXPORTS: dict[str, str] = {
     "suspension_travel_stats": "vehicle",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import importlib
+from ..._lazy import lazy_exports
 
 # Loaded on first use so the command-line parser (which imports this package) stays light.
 _EXPORTS: dict[str, str] = {
@@ -20,17 +20,4 @@ _EXPORTS: dict[str, str] = {
     "run_benchmark": "benchmark",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -11,8 +11,7 @@ Importing this package is light; the environment classes load on first use::
 
 from __future__ import annotations
 
-import importlib
-
+from ..._lazy import lazy_exports
 from .registration import ENV_IDS, register_envs  # noqa: F401  (re-exported)
 
 _EXPORTS = {
@@ -24,13 +23,4 @@ _EXPORTS = {
     "run_env_benchmark": "bench",
 }
 
-__all__ = sorted([*_EXPORTS, "ENV_IDS", "register_envs"])
-
-
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals(), also=("ENV_IDS", "register_envs"))
