@@ -115,22 +115,9 @@ def _problem(system, setup: _Setup, objective: QuadraticObjective | None = None)
 
 
 def mean_squares(problem: SampledProblem, gain: np.ndarray | None) -> np.ndarray:
-    """Stationary mean square of each objective output of ``problem`` under ``u = -gain [x, r]``.
-
-    Outputs sampled at the end of a ZOH step: ``y = C (Phi x + Gamma u + w) + D u``, so the
-    step's own noise ``C Qd C^T`` adds to the propagated state covariance. ``gain=None`` is
-    the passive vehicle. Units: those of the outputs, squared.
-    """
-    from scipy.linalg import solve_discrete_lyapunov
-
-    aug = problem.aug
-    Kxi = np.zeros((aug.n_act, aug.A.shape[0])) if gain is None else np.asarray(gain) @ aug.V
-    Acl = problem.Phi - problem.Gamma @ Kxi
-    if np.max(np.abs(np.linalg.eigvals(Acl))) >= 1:
-        raise ValueError("closed loop is unstable")
-    S = solve_discrete_lyapunov(Acl, problem.Qd)
-    M = problem.C @ problem.Phi - (problem.C @ problem.Gamma + problem.D) @ Kxi
-    return np.einsum("ij,jk,ik->i", M, S, M) + np.einsum("ij,jk,ik->i", problem.C, problem.Qd, problem.C)
+    """Stationary mean square of each objective output of ``problem`` under ``u = -gain [x, r]``
+    (:meth:`~.lqr.SampledProblem.output_mean_squares`; ``gain=None`` is the passive vehicle)."""
+    return problem.output_mean_squares(gain)
 
 
 def _point(problem: SampledProblem, setup: _Setup, gain: np.ndarray | None) -> dict[str, float]:

@@ -178,16 +178,31 @@ class SampledProblem:
         self.Phi, self.Gamma, self.Qd = _discretise(self.aug, dt, q)
         self._noise = float(np.trace(self.W @ self.C @ self.Qd @ self.C.T))
 
-    def cost(self, gain: np.ndarray | None) -> float:
-        """Mean per-step cost of ``u = -gain [x, r]``; ``ValueError`` if unstable."""
+    def _closed_loop(self, gain: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(Kxi, S, M)``: reduced gain, stationary state covariance at the start of a step and
+        the map ``y = M xi`` of the objective outputs at its end (before the step's own noise)."""
         aug = self.aug
         Kxi = np.zeros((aug.n_act, aug.A.shape[0])) if gain is None else np.asarray(gain) @ aug.V
         Acl = self.Phi - self.Gamma @ Kxi
         if np.max(np.abs(np.linalg.eigvals(Acl))) >= 1:
             raise ValueError("closed loop is unstable")
         S = solve_discrete_lyapunov(Acl, self.Qd)
-        M = self.C @ self.Phi - (self.C @ self.Gamma + self.D) @ Kxi
+        return Kxi, S, self.C @ self.Phi - (self.C @ self.Gamma + self.D) @ Kxi
+
+    def cost(self, gain: np.ndarray | None) -> float:
+        """Mean per-step cost of ``u = -gain [x, r]``; ``ValueError`` if unstable."""
+        Kxi, S, M = self._closed_loop(gain)
         return float(np.trace(self.W @ M @ S @ M.T) + self._noise + np.trace(self.Ru @ Kxi @ S @ Kxi.T))
+
+    def output_mean_squares(self, gain: np.ndarray | None) -> np.ndarray:
+        """Stationary mean square of each objective output under ``u = -gain [x, r]`` (unweighted).
+
+        Outputs are sampled at the end of a ZOH step, ``y = C (Phi x + Gamma u + w) + D u``,
+        so the step's own noise ``C Qd C^T`` adds to the propagated covariance. Units: those
+        of the outputs, squared. ``ValueError`` if the closed loop is unstable.
+        """
+        _, S, M = self._closed_loop(gain)
+        return np.einsum("ij,jk,ik->i", M, S, M) + np.einsum("ij,jk,ik->i", self.C, self.Qd, self.C)
 
 
 def expected_cost(system: StateSpace, objective: QuadraticObjective, road_intensity,
