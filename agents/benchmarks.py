@@ -27,6 +27,7 @@ periodic evaluations) and the results go to ``--out/benchmark.json`` and ``bench
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 import time
@@ -115,13 +116,19 @@ def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 
         record["policies"][p.name] = score(env_id, p, task_kwargs, n_test)
         record["policies"][p.name]["details"] = repr(p)
     if not name.startswith("halfcar") and "effects" not in task_kwargs:
-        from .frontier import frontier_report
-
         # What any controller without preview could give at all (issue 4 result 1's a_w clause).
-        record["frontier_gains"] = frontier_report(env_id, task_kwargs)["gains"]
+        record["frontier_gains"] = _frontier_gains(env_id, json.dumps(task_kwargs, sort_keys=True))
     record["wall_time_s"] = time.time() - t0
     record["claims"] = claims(name, record)
     return record
+
+
+@functools.cache
+def _frontier_gains(env_id: str, task_kwargs_json: str) -> dict[str, Any]:
+    """Frontier gain tables of a task, once per task (the quarter experiments share theirs)."""
+    from .frontier import frontier_report
+
+    return frontier_report(env_id, json.loads(task_kwargs_json))["gains"]
 
 
 def ship(run_dir: Path, dest: Path, best: bool = True) -> Path:
