@@ -29,7 +29,28 @@ def spaces_of(core: BatchedSuspension) -> tuple[spaces.Box, spaces.Box]:
     return action, observation
 
 
-class SuspensionEnv(gym.Env[np.ndarray, np.ndarray]):
+class CoreDescription:
+    """What the single and the vector environments say about their :attr:`core`."""
+
+    core: BatchedSuspension
+
+    @property
+    def observation_names(self) -> tuple[str, ...]:
+        """Name of every observation element."""
+        return self.core.layout.obs_names
+
+    @property
+    def observation_units(self) -> tuple[str, ...]:
+        """SI unit of every observation element (``"speed"`` is m/s, non-negative)."""
+        return self.core.layout.obs_units
+
+    @property
+    def options(self):
+        """The validated keywords (:class:`~suspension_gym.envs.gym.config.EnvOptions`)."""
+        return self.core.options
+
+
+class SuspensionEnv(CoreDescription, gym.Env[np.ndarray, np.ndarray]):
     """Base of the suspension environments; see the registered subclasses for documentation."""
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 100}
@@ -52,21 +73,6 @@ class SuspensionEnv(gym.Env[np.ndarray, np.ndarray]):
                            "reward_liftoff", "reward_termination", "action_clipped", *lay.rec_names)
 
     # --- description ---------------------------------------------------------------------
-    @property
-    def observation_names(self) -> tuple[str, ...]:
-        """Name of every observation element."""
-        return self.core.layout.obs_names
-
-    @property
-    def observation_units(self) -> tuple[str, ...]:
-        """SI unit of every observation element (``"speed"`` is m/s, non-negative)."""
-        return self.core.layout.obs_units
-
-    @property
-    def options(self):
-        """The validated keywords (:class:`~suspension_gym.envs.gym.config.EnvOptions`)."""
-        return self.core.options
-
     def episode_road(self) -> EpisodeRoad:
         """This episode's road, start and speed, rebuilt with the roads module."""
         return self.core.episode_road(0)

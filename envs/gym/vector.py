@@ -17,7 +17,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .base import check_render_mode, spaces_of
+from .base import CoreDescription, check_render_mode, spaces_of
 from .config import EnvDefaults, parse_options
 from .core import BatchedSuspension, StepResult
 from .episode_roads import EpisodeRoad
@@ -26,7 +26,7 @@ from .layout import TERMS
 from .quarter_car import IN_WHEEL, QUARTER_CAR
 
 
-class SuspensionVectorEnv(VectorEnv):
+class SuspensionVectorEnv(CoreDescription, VectorEnv):
     """Native vector version of a suspension environment (see module docstring).
 
     Keywords are those of the single environment plus ``num_envs``, ``max_episode_steps``
@@ -69,18 +69,6 @@ class SuspensionVectorEnv(VectorEnv):
         self._all = np.ones(num_envs, dtype=bool)
         self._all.setflags(write=False)
         self._renderer = None
-
-    @property
-    def observation_names(self) -> tuple[str, ...]:
-        return self.core.layout.obs_names
-
-    @property
-    def observation_units(self) -> tuple[str, ...]:
-        return self.core.layout.obs_units
-
-    @property
-    def options(self):
-        return self.core.options
 
     def episode_road(self, i: int) -> EpisodeRoad:
         """Sub-environment ``i``'s current episode road, rebuilt with the roads module."""
