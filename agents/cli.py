@@ -51,7 +51,9 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, str]]:
     modules = {}
     for name, (module_name, help_) in _available().items():
         module = importlib.import_module(module_name)
-        p = sub.add_parser(name, help=help_, description=(module.__doc__ or help_).strip())
+        # A module whose docstring is reference text gives its command a short CLI_DESCRIPTION.
+        description = getattr(module, "CLI_DESCRIPTION", None) or module.__doc__ or help_
+        p = sub.add_parser(name, help=help_, description=description.strip())
         module.add_arguments(p)
         modules[name] = module_name
     return parser, modules

@@ -24,14 +24,21 @@ QUADRATIC_TERMS = ("comfort", "road_holding", "effort")
 
 
 def make_env(env_id: str, num_envs: int | None = None, **kwargs: Any):
-    """``gymnasium.make_vec`` (native vector env) or ``gymnasium.make`` when ``num_envs`` is None."""
+    """``gymnasium.make_vec`` (native vector env) or ``gymnasium.make`` when ``num_envs`` is None.
+
+    An unregistered id is a ``ValueError`` naming the registered ones.
+    """
     import gymnasium as gym
 
-    import suspension_gym  # noqa: F401  (registers the ids)
+    import suspension_gym  # registers the ids
 
-    if num_envs is None:
-        return gym.make(env_id, **kwargs)
-    return gym.make_vec(env_id, num_envs=num_envs, **kwargs)
+    try:
+        if num_envs is None:
+            return gym.make(env_id, **kwargs)
+        return gym.make_vec(env_id, num_envs=num_envs, **kwargs)
+    except gym.error.UnregisteredEnv as exc:  # the commands report ValueErrors as usage errors
+        raise ValueError(f"unknown environment id {env_id!r}; suspension_gym registers "
+                         f"{list(suspension_gym.ENV_IDS)}") from exc
 
 
 def core_of(env: Any):

@@ -354,6 +354,15 @@ def plot(report: Mapping[str, Any], path) -> Any:
     return save_figure_atomic(fig, path)
 
 
+CLI_DESCRIPTION = """Comfort / road-holding Pareto frontiers of an environment: the passive damping
+sweep and the LQR over all comfort / road-holding weightings (for a linear model, the best
+any controller without road preview can do), exact stationary values on ISO class C at the
+env's mean speed (ratios hold for every class and speed). Prints, per passive reference
+damper, the smallest a_w [m/s^2] the frontier allows at no worse RMS tyre-load ratio;
+--out DIR also writes DIR/frontier.json and DIR/frontier.png. Needs a linear vehicle
+model and the force actuator."""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", default="suspension_gym/QuarterCar-v0", help="environment id")
     parser.add_argument("--out", default=None, help="output folder (nothing written without it)")

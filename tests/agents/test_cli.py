@@ -43,3 +43,16 @@ def test_shipped_agents_load_and_act():
         agent.reset(env)
         action = agent.act(obs)
         assert action.shape == (2, 1) and np.all(np.abs(action) <= 1.0)
+
+
+@pytest.mark.parametrize("command", ["evaluate", "frontier"])
+def test_unknown_env_id_is_a_usage_error(command, tmp_path, capsys):
+    assert main([command, "--env", "suspension_gym/Nope-v0", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown environment id 'suspension_gym/Nope-v0'" in err and "QuarterCar-v0" in err
+
+
+def test_frontier_command_prints_the_gains(tmp_path, capsys):
+    assert main(["frontier", "--out", str(tmp_path)]) == 0
+    assert "reward_optimal_passive" in capsys.readouterr().out
+    assert (tmp_path / "frontier.json").is_file() and (tmp_path / "frontier.png").is_file()

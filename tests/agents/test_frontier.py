@@ -119,3 +119,13 @@ def test_min_a_w_interpolates_in_mean_square():
     # The dominated middle point is skipped: the chord from (1, 9) to (4, 4) in squares.
     assert min_a_w(dominated, 1.5) == pytest.approx(np.sqrt(9 + (4 - 9) * (2.25 - 1) / 3))
     assert comfort_gain_at_equal_road_holding(line, line, 2.0) == pytest.approx(0.0)
+
+
+def test_frontier_refuses_models_it_cannot_bound():
+    from suspension_gym.agents.frontier import passive_curve
+
+    with pytest.raises(ValueError, match="linear"):
+        stops = {"bump_stop": {"clearance": 0.05, "stiffness": 1e5}}
+        passive_curve("suspension_gym/QuarterCar-v0", {"effects": stops})
+    with pytest.raises(ValueError, match="force"):
+        passive_curve("suspension_gym/QuarterCar-v0", {"actuator": "semi_active"})
