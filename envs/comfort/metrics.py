@@ -12,14 +12,43 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal as sps
 
+_TINY, _HUGE = 2.0 ** -200, 2.0 ** 200
+"""Peaks between these keep ``x^4`` clear of overflow and of the subnormal range."""
 
-def _prepare(a_w, axis: int) -> np.ndarray:
-    x = np.moveaxis(np.asarray(a_w, dtype=float), axis, -1)
-    if x.shape[-1] == 0:
-        raise ValueError("empty record: need at least one sample")
-    if not np.all(np.isfinite(x)):
-        raise ValueError("record contains NaN or infinite values")
-    return x
+
+def _record(x, axis: int, what: str = "record"
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | float]:
+    """A record with time last (a view, no copy), its largest and smallest value, its scale.
+
+    Records whose peak ``max |x|`` lies far from 1 (below 2^-200 or above 2^200) are scaled
+    by exact powers of two, so their powers neither underflow nor overflow; ``back`` (1.0
+    when no record needed it) undoes the scaling. A power-of-two scale is exact, so RMS, VDV
+    and crest factor stay exact ratios of each other for any scale, and a record in the
+    usual range is not touched at all: each function makes one or two passes over it.
+    """
+    a = np.moveaxis(np.asarray(x, dtype=float), axis, -1)
+    if a.shape[-1] == 0:
+        raise ValueError(f"{what} is empty: need at least one sample")
+    # max and min propagate NaN and inf: this is the finiteness check, at no extra pass.
+    hi, lo = np.max(a, axis=-1), np.min(a, axis=-1)
+    if not (np.all(np.isfinite(hi)) and np.all(np.isfinite(lo))):
+        raise ValueError(f"{what} contains NaN or infinite values")
+    peak = np.maximum(hi, -lo)
+    far = (peak > 0.0) & ((peak < _TINY) | (peak > _HUGE))
+    if not far.any():
+        return a, hi, lo, 1.0
+    e = np.where(far, np.frexp(peak)[1], 0)
+    return np.ldexp(a, -e[..., None]), hi, lo, np.ldexp(1.0, e)
+
+
+def _sum_squares(a: np.ndarray) -> np.ndarray:
+    """``sum(a^2)`` along the last axis, without a temporary (strided views included)."""
+    return np.einsum("...t,...t->...", a, a)
+
+
+def _rms(x, axis: int, what: str = "record") -> np.ndarray:
+    a, _, _, back = _record(x, axis, what)
+    return back * np.sqrt(_sum_squares(a) / a.shape[-1])
 
 
 def _check_fs(fs: float) -> float:
@@ -27,17 +56,6 @@ def _check_fs(fs: float) -> float:
     if not (np.isfinite(fs) and fs > 0.0):
         raise ValueError(f"sample rate must be positive and finite, got {fs}")
     return fs
-
-
-def _peak_and_normalised(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``max |x|`` and ``x / max |x|`` (zero where the record is all zero).
-
-    Powers of the normalised record neither underflow (``x^4`` of 1e-80 is 0) nor overflow,
-    so RMS, VDV and crest factor stay exact ratios of each other for any scale.
-    """
-    peak = np.max(np.abs(x), axis=-1, keepdims=True)
-    unit = np.divide(x, peak, out=np.zeros_like(x), where=peak > 0.0)
-    return peak[..., 0], unit
 
 
 def rms(a_w, *, axis: int = -1) -> np.ndarray:
@@ -50,8 +68,7 @@ def rms(a_w, *, axis: int = -1) -> np.ndarray:
     >>> round(float(rms(2.0 * np.sin(2 * np.pi * t))), 6)  # A / sqrt(2)
     1.414214
     """
-    peak, unit = _peak_and_normalised(_prepare(a_w, axis))
-    return peak * np.sqrt(np.mean(unit * unit, axis=-1))
+    return _rms(a_w, axis)
 
 
 def vdv(a_w, fs: float, *, axis: int = -1) -> np.ndarray:
@@ -60,8 +77,11 @@ def vdv(a_w, fs: float, *, axis: int = -1) -> np.ndarray:
     For a sine of amplitude ``A`` over whole periods, ``VDV = A (3 T / 8)^(1/4)``. Doses of
     consecutive records combine as ``(sum VDV_i^4)^(1/4)``.
     """
-    peak, unit = _peak_and_normalised(_prepare(a_w, axis))
-    return peak * (np.sum(unit ** 4, axis=-1) / _check_fs(fs)) ** 0.25
+    fs = _check_fs(fs)
+    a, _, _, back = _record(a_w, axis)
+    # No temporary: a fresh array of a large batch's size costs more in page faults than
+    # the products themselves.
+    return back * (np.einsum("...t,...t,...t,...t->...", a, a, a, a) / fs) ** 0.25
 
 
 def running_rms(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
@@ -88,7 +108,7 @@ def running_rms(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
     ValueError
         If the linear window is longer than the record or shorter than one sample.
     """
-    peak, x = _peak_and_normalised(_prepare(a_w, axis))
+    x, _, _, back = _record(a_w, axis)
     fs = _check_fs(fs)
     if not (np.isfinite(tau) and tau > 0.0):
         raise ValueError(f"tau must be positive, got {tau}")
@@ -107,7 +127,7 @@ def running_rms(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
     else:
         raise ValueError(f"method must be 'linear' or 'exponential', got {method!r}")
     # Differences of a cumulative sum can round to tiny negatives.
-    return peak[..., None] * np.sqrt(np.maximum(ms, 0.0))
+    return np.asarray(back)[..., None] * np.sqrt(np.maximum(ms, 0.0))
 
 
 def mtvv(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
@@ -126,9 +146,10 @@ def crest_factor(a_w, *, axis: int = -1) -> np.ndarray:
 
     ISO 2631-1 advises the additional methods (MTVV, VDV) above a crest factor of 9.
     """
-    peak, unit = _peak_and_normalised(_prepare(a_w, axis))
-    r = np.sqrt(np.mean(unit * unit, axis=-1))
-    return np.divide(1.0, r, out=np.full(np.shape(r), np.nan), where=peak > 0.0)
+    a, hi, lo, back = _record(a_w, axis)
+    peak = np.maximum(hi, -lo)
+    r = np.sqrt(_sum_squares(a) / a.shape[-1])
+    return np.divide(peak / back, r, out=np.full(np.shape(r), np.nan), where=peak > 0.0)
 
 
 def psd(signal, fs: float, *, nperseg: int | None = None, overlap: float = 0.5,

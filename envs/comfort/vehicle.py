@@ -11,14 +11,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-
-def _series(x, axis: int, what: str) -> np.ndarray:
-    a = np.moveaxis(np.asarray(x, dtype=float), axis, -1)
-    if a.shape[-1] == 0:
-        raise ValueError(f"{what} is empty")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{what} contains NaN or infinite values")
-    return a
+from .metrics import _record, _rms, _sum_squares
 
 
 def _positive(value, what: str) -> np.ndarray:
@@ -26,10 +19,6 @@ def _positive(value, what: str) -> np.ndarray:
     if not np.all(np.isfinite(v) & (v > 0.0)):
         raise ValueError(f"{what} must be positive and finite, got {value}")
     return v
-
-
-def _rms(x: np.ndarray) -> np.ndarray:
-    return np.sqrt(np.mean(x * x, axis=-1))
 
 
 def road_holding_index(z_unsprung, z_road, k_tyre, static_load, *, axis: int = -1) -> np.ndarray:
@@ -58,8 +47,8 @@ def road_holding_index(z_unsprung, z_road, k_tyre, static_load, *, axis: int = -
     """
     z1, z0 = np.broadcast_arrays(np.asarray(z_unsprung, dtype=float),
                                  np.asarray(z_road, dtype=float))
-    deflection = _series(z1 - z0, axis, "z_unsprung - z_road")
-    return _positive(k_tyre, "k_tyre") * _rms(deflection) / _positive(static_load, "static_load")
+    deflection = _rms(z1 - z0, axis, "z_unsprung - z_road")
+    return _positive(k_tyre, "k_tyre") * deflection / _positive(static_load, "static_load")
 
 
 def dynamic_tyre_load_ratio(dynamic_force, static_load, *, axis: int = -1) -> np.ndarray:
@@ -73,8 +62,7 @@ def dynamic_tyre_load_ratio(dynamic_force, static_load, *, axis: int = -1) -> np
     static_load : float or array_like
         Static wheel load [N], broadcastable to the batch shape.
     """
-    f = _series(dynamic_force, axis, "dynamic_force")
-    return _rms(f) / _positive(static_load, "static_load")
+    return _rms(dynamic_force, axis, "dynamic_force") / _positive(static_load, "static_load")
 
 
 @dataclass(frozen=True)
@@ -113,12 +101,12 @@ def suspension_travel_stats(deflection, *, axis: int = -1) -> TravelStats:
     TravelStats
         ``rms``, ``max_abs``, ``max_compression`` and ``max_rebound`` [m].
     """
-    d = _series(deflection, axis, "deflection")
+    d, largest, smallest, back = _record(deflection, axis, "deflection")
     out = {
-        "rms": _rms(d),
-        "max_abs": np.max(np.abs(d), axis=-1),
-        "max_compression": np.maximum(0.0, -np.min(d, axis=-1)),
-        "max_rebound": np.maximum(0.0, np.max(d, axis=-1)),
+        "rms": back * np.sqrt(_sum_squares(d) / d.shape[-1]),
+        "max_abs": np.maximum(largest, -smallest),
+        "max_compression": np.maximum(0.0, -smallest),
+        "max_rebound": np.maximum(0.0, largest),
     }
     if d.ndim == 1:
         out = {k: float(v) for k, v in out.items()}

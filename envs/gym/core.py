@@ -30,6 +30,10 @@ from .metrics import episode_metrics
 from .plant import LinearPlant, SimulatorPlant, equilibrium_map, initial_block, matmul_columns
 from .road_ring import RoadRing
 
+_GATHER_MAX = 64
+"""Vehicles ending together from which their records are read in place rather than gathered
+(and the most gathered at once)."""
+
 
 @dataclass(slots=True)
 class StepResult:
@@ -103,10 +107,13 @@ class BatchedSuspension:
         self._lift_stop = term.liftoff == "terminate"
         self._lift_pen = 0.0 if self._lift_stop else term.liftoff_penalty
         self.term_names = (*TERMS, "liftoff", "termination")
-        self.trec = self.T + 2
-        # Time-major, then vehicle, then signal: a step writes one contiguous block, and one
-        # vehicle's episode is a short run of cache lines per step (it ends alone, usually).
-        self.rec = np.empty((self.trec, n, lay.rec.stop - lay.rec.start))
+        # T + 1 rows: an episode's T records, and the step that autoresets it (NEXT_STEP) is
+        # one more. Episodes that end together then start on the same row every time, so
+        # their records are one block of the ring, never split at its end.
+        self.trec = self.T + 1
+        # Time-major, then signal, then vehicle: a step writes one contiguous block, and the
+        # record of a signal over a batch of vehicles is a run of contiguous rows.
+        self.rec = np.empty((self.trec, lay.rec.stop - lay.rec.start, n))
         self.rec.fill(0.0)
         self.tick = 0
         self.first_tick = np.zeros(n, dtype=np.int64)
@@ -291,7 +298,7 @@ class BatchedSuspension:
             quad = matmul_columns(self._term_w, sq, np.empty((self._term_w.shape[0], self.n)))
             hit = out[lay.limits].max() > 1.0
         reward = quad[-1]
-        self.rec[t % self.trec] = out[lay.rec].T
+        self.rec[t % self.trec] = out[lay.rec]
         obs = self._observe(out, slice(None), self.ring.column(t) + self._end_offset, t % self.trec)
         if self.hist is not None:
             self.hist[t % (self.D + 1)] = obs
@@ -339,43 +346,58 @@ class BatchedSuspension:
         groups = [(int(starts[0]), idx, np.arange(idx.size))] if (starts == starts[0]).all() else [
             (int(s), idx[starts == s], np.flatnonzero(starts == s)) for s in np.unique(starts)]
         for s, group, where in groups:
-            # Few vehicles: gather their records into one small contiguous array (the ring rows
-            # are far apart). Many: evaluate blocks of the ring in place, keeping temporaries
-            # near 1 MB (larger ones are fresh pages from the OS at every call).
-            block = max(1, (1 << 17) // max(1, int(self.tick - s)))
-            if group.size <= max(self.n // 8, block):
-                block = group.size
-            for b in range(0, group.size, block):
-                cols = group[b:b + block]
-                contiguous = cols[-1] - cols[0] + 1 == cols.size and group.size > self.n // 8
-                sel = slice(int(cols[0]), int(cols[-1]) + 1) if contiguous else cols
-                m = episode_metrics(self._segments(s, sel), self.asm.comfort_outputs, self.asm.corners,
-                                    self.static_loads[:, sel], self.dt, self.clipped[sel], axis=0)
+            first, span = int(group[0]), int(group[-1] - group[0] + 1)
+            if group.size >= _GATHER_MAX and span <= 2 * group.size:
+                # Many vehicles side by side (they ended together): the ring's rows in place,
+                # over the whole span; the vehicles in between (finite records of another
+                # episode) are evaluated too and dropped, cheaper than gathering the rest.
+                cols = slice(first, first + span)
+                m = episode_metrics(self._segments(s, cols), self.asm.comfort_outputs, self.asm.corners,
+                                    self.static_loads[:, cols], self.dt, self.clipped[cols], axis=0)
+                pick = None if span == group.size else group - first
                 for k, v in m.items():
-                    out.setdefault(k, np.empty(idx.size))[where[b:b + block]] = v
+                    out.setdefault(k, np.empty(idx.size))[where] = v if pick is None else v[pick]
+                continue
+            # A few: their records gathered time-last (the rows of the ring are far apart, and
+            # short rows make slow reductions).
+            for b in range(0, group.size, _GATHER_MAX):
+                cols = group[b:b + _GATHER_MAX]
+                m = episode_metrics(self._gathered(s, cols), self.asm.comfort_outputs, self.asm.corners,
+                                    self.static_loads[:, cols], self.dt, self.clipped[cols], axis=-1)
+                for k, v in m.items():
+                    out.setdefault(k, np.empty(idx.size))[where[b:b + _GATHER_MAX]] = v
         return out
 
+    def _ring_rows(self, start: int) -> tuple[slice, ...]:
+        """The rows of the record ring from tick ``start`` to now, one slice or two."""
+        r0 = start % self.trec
+        r1 = r0 + (self.tick - start)
+        if r1 <= self.trec:
+            return (slice(r0, r1),)
+        return slice(r0, self.trec), slice(0, r1 - self.trec)
+
     def _segments(self, start: int, cols) -> dict[str, np.ndarray]:
-        """Records from tick ``start`` to now of vehicles ``cols``, each (steps, M), time first."""
-        r0, r1 = start % self.trec, (self.tick - 1) % self.trec + 1
-        if r0 < r1:  # contiguous in the ring: a view when cols is a slice
-            seg = self.rec[r0:r1, cols]
-        else:
-            seg = np.concatenate([self.rec[r0:, cols], self.rec[:r1, cols]])
+        """Records from tick ``start`` to now of vehicles ``cols``, each (steps, M), time first
+        (views of the ring when ``cols`` is a slice and the rows do not wrap)."""
+        parts = [self.rec[rows, :, cols] for rows in self._ring_rows(start)]
+        seg = parts[0] if len(parts) == 1 else np.concatenate(parts)
         lay = self.layout
-        signals = {name: seg[:, :, row - lay.rec.start] for name, row in zip(lay.rec_names, lay.rec_rows)}
-        if isinstance(cols, slice):
-            # The signals are interleaved in the ring: one strided copy each, so the several
-            # passes of the metric functions read contiguous memory (8x less traffic).
-            signals = {name: np.ascontiguousarray(v) for name, v in signals.items()}
-        return signals
+        return {name: seg[:, row - lay.rec.start] for name, row in zip(lay.rec_names, lay.rec_rows)}
+
+    def _gathered(self, start: int, cols: np.ndarray) -> dict[str, np.ndarray]:
+        """Records from tick ``start`` to now of vehicles ``cols``, each (M, steps) contiguous."""
+        parts = [np.take(self.rec[rows], cols, axis=2) for rows in self._ring_rows(start)]
+        seg = parts[0] if len(parts) == 1 else np.concatenate(parts)
+        seg = np.ascontiguousarray(seg.transpose(1, 2, 0))  # (signal, vehicle, time)
+        lay = self.layout
+        return {name: seg[row - lay.rec.start] for name, row in zip(lay.rec_names, lay.rec_rows)}
 
     def signals(self, cols) -> dict[str, np.ndarray]:
         """Recorded end-of-step signals of the current episodes of vehicles ``cols`` (sharing a
         start), by name, each (M, steps): what the episode metrics are computed from."""
         cols = np.atleast_1d(np.asarray(cols, dtype=np.int64))
         start = int(self.first_tick[cols[0]])
-        return {k: np.ascontiguousarray(v.T) for k, v in self._segments(start, cols).items()}
+        return self._gathered(start, cols)
 
     def episode_road(self, i: int) -> EpisodeRoad:
         """Vehicle ``i``'s current episode road, rebuilt with the roads module."""

@@ -131,10 +131,23 @@ class EpisodeRoads:
         speed = float(rng.uniform(lo, hi)) if hi > lo else lo
         state, ph = None, None
         if cls is not None:
-            state = rng.bit_generator.state
+            bits = rng.bit_generator
+            state = bits.state
             # The draws of iso8608_road's uniform(0, 2 pi, size) (phase = 2 pi u, bit for bit),
             # so the road can be rebuilt from the state; scaled later, in band only.
-            ph = rng.random(self.n_fft // 2 + 1)
+            size = self.n_fft // 2 + 1
+            used = self.band(speed)[1] + 1
+            if type(bits) is np.random.PCG64 and used < size:
+                # Only the harmonics up to the band's end are used: PCG64 skips the others in
+                # O(log n), exactly as drawing them would (random() takes one output each).
+                ph = rng.random(used)
+                bits.advance(size - used)
+                if state["has_uint32"]:  # advance() drops the buffered half of an output
+                    after = bits.state
+                    after["has_uint32"], after["uinteger"] = 1, state["uinteger"]
+                    bits.state = after
+            else:
+                ph = rng.random(size)
         obstacle = None
         if cfg.obstacle_probability > 0 and rng.random() < cfg.obstacle_probability:
             kind = cfg.obstacle_types[int(rng.integers(len(cfg.obstacle_types)))]
@@ -143,6 +156,10 @@ class EpisodeRoads:
             params.append(("position", float(rng.uniform(0.2, 0.8)) * distance))
             obstacle = (kind, tuple(params))
         return EpisodeDraw(cls, speed, state, obstacle), ph
+
+    def band(self, speed: float) -> tuple[int, int]:
+        """First and last harmonic of the ISO band realised on the grid of ``speed`` [m/s]."""
+        return _band(1.0 / (self.n_fft * GRID * speed * self.h), self.n_fft)
 
     def grid(self, draw: EpisodeDraw) -> tuple[float, float, float]:
         """(x0, dx, start) [m]: the episode grid ``x0 + dx i`` and the front-axle start."""
@@ -178,36 +195,41 @@ class EpisodeRoads:
         evaluated for the whole batch by one inverse FFT; obstacles are added on the grid.
         """
         n_fft, m = self.n_fft, len(draws)
-        spectra = self._buffer("spectra", (m, n_fft // 2 + 1), complex)
-        bands, amps, angles = [], [], []
-        for d, u in zip(draws, phases):
-            band = slice(0, 0)
+        width = n_fft // 2 + 1
+        spectra = self._buffer("spectra", (m, width), complex)
+        rows, lows, sizes, scales, angles = [], [], [], [], []
+        for i, (d, u) in enumerate(zip(draws, phases)):
             if d.road_class is not None:
-                dn = 1.0 / (n_fft * GRID * d.speed * self.h)
-                lo, hi = _band(dn, n_fft)
-                band = slice(lo, max(lo, hi + 1))
-                scale = 0.5 * n_fft * math.sqrt(2.0 * ISO8608_CLASSES[d.road_class] * ISO8608_N0 ** 2 / dn)
-                amps.append(scale * self._inv_k[band])
-                angles.append(u[band])
-            bands.append(band)
-        if angles:  # one cos and one sin for the whole batch
+                lo, hi = self.band(d.speed)
+                if hi >= lo:
+                    dn = 1.0 / (n_fft * GRID * d.speed * self.h)
+                    rows.append(i)
+                    lows.append(lo)
+                    sizes.append(hi + 1 - lo)
+                    scales.append(0.5 * n_fft * math.sqrt(
+                        2.0 * ISO8608_CLASSES[d.road_class] * ISO8608_N0 ** 2 / dn))
+                    angles.append(u[lo:hi + 1])
+        flat = None
+        if rows:  # the bands of the whole batch in one pass: one cos, one sin, one scatter
+            size = np.array(sizes)
+            first = np.cumsum(size) - size  # where each band starts in the concatenation
+            k = np.arange(int(size.sum())) + np.repeat(np.array(lows) - first, size)
+            flat = np.repeat(np.array(rows) * width, size) + k
             phase = (2.0 * np.pi) * np.concatenate(angles)
-            amp = np.concatenate(amps)
-            re, im = amp * np.cos(phase), amp * np.sin(phase)
-            pos = 0
-            for i, band in enumerate(bands):
-                size = band.stop - band.start
-                if size:
-                    spectra.real[i, band] = re[pos:pos + size]
-                    spectra.imag[i, band] = im[pos:pos + size]
-                    pos += size
+            amp = np.repeat(np.array(scales), size) * self._inv_k[k]
+            values = np.empty(k.size, dtype=complex)
+            np.multiply(amp, np.cos(phase), out=values.real)
+            np.multiply(amp, np.sin(phase), out=values.imag)
+            spectra.reshape(-1)[flat] = values
         z = np.fft.irfft(spectra, n_fft, axis=-1, out=self._buffer("profiles", (m, n_fft)))
-        for i, (d, band) in enumerate(zip(draws, bands)):
-            spectra[i, band] = 0.0  # the buffer stays zero outside the bands being written
-            x0, dx, start = self.grid(d)
-            if not self.exact:
-                for road in self._extras(d, start):
-                    _add_on_grid(z[i, :self.n_pts], road, x0, dx)
+        if flat is not None:
+            spectra.reshape(-1)[flat] = 0.0  # the buffer stays zero outside the bands written
+        if not self.exact:
+            for i, d in enumerate(draws):
+                if d.obstacle is not None:
+                    x0, dx, start = self.grid(d)
+                    for road in self._extras(d, start):
+                        _add_on_grid(z[i, :self.n_pts], road, x0, dx)
         return z
 
     def _wheel(self, z: np.ndarray, draw: EpisodeDraw, offset: float, out: np.ndarray) -> None:

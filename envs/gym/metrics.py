@@ -53,9 +53,7 @@ def episode_metrics(signals: dict[str, np.ndarray], comfort: tuple[str, ...], co
     """
     out: dict[str, np.ndarray] = {}
     aw = {s: rms(signals[s], axis=axis) for s in comfort}
-    # vdv(|a_w|) is vdv(a_w) bit for bit (a fourth power), and keeps libm's pow off its slow
-    # path for negative bases (20x slower, most of the metric time for a large batch).
-    doses = {s: vdv(np.abs(signals[s]), 1.0 / dt, axis=axis) for s in comfort}
+    doses = {s: vdv(signals[s], 1.0 / dt, axis=axis) for s in comfort}
     out["a_w_rms"] = np.sqrt(np.mean([v * v for v in aw.values()], axis=0))
     out["vdv"] = np.max(list(doses.values()), axis=0)
     if len(comfort) > 1:
@@ -74,10 +72,28 @@ def episode_metrics(signals: dict[str, np.ndarray], comfort: tuple[str, ...], co
     energy, square = 0.0, 0.0
     for c in corners:
         force, vel = signals[f"actuator_force{c}"], signals[f"susp_vel{c}"]
-        energy = energy + np.sum(np.abs(force * vel), axis=axis) * dt
-        square = square + np.mean(force * force, axis=axis)
+        energy = energy + _sum_abs_product(force, vel, axis) * dt
+        square = square + rms(force, axis=axis) ** 2
     out["actuator_energy"] = energy
     out["actuator_rms_force"] = np.sqrt(square / len(corners))
     out["clipped_actions"] = np.asarray(clipped, dtype=float)
     out["episode_steps"] = np.full(np.shape(clipped), float(np.shape(force)[axis]))
     return out
+
+
+def _sum_abs_product(a: np.ndarray, b: np.ndarray, axis: int) -> np.ndarray:
+    """``sum(|a b|, axis)``; for a large batch a few time steps at a time, time first (a
+    temporary of its full size would cost more in first-touch page faults than the
+    arithmetic)."""
+    if a.size <= 1 << 18:
+        p = np.multiply(a, b)
+        return np.sum(np.abs(p, out=p), axis=axis)
+    a, b = np.moveaxis(a, axis, 0), np.moveaxis(b, axis, 0)
+    n = a.shape[0]
+    step = max(1, min(n, (1 << 15) // max(1, a[0].size)))
+    work = np.empty((step, *a.shape[1:]))
+    total = np.zeros(a.shape[1:])
+    for t in range(0, n, step):
+        p = np.multiply(a[t:t + step], b[t:t + step], out=work[:min(step, n - t)])
+        total += np.abs(p, out=p).sum(axis=0)
+    return total

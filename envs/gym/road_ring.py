@@ -10,10 +10,11 @@ import math
 
 import numpy as np
 
-LANES = 4
-"""Vehicles interleaved per block of the road ring (see :class:`RoadRing`): measured on the
-2-core machine, 4 balances the per-step reads (40 us at N = 4096) against single-vehicle
-resets (20 us); 1 costs 150 us per step, 16 costs 60 us per reset."""
+LANES = 8
+"""Vehicles interleaved per block of the road ring (see :class:`RoadRing`). Measured on the
+2-core machine at N = 4096 (QuarterCar-v0): a step takes 0.47 ms with 4 lanes, 0.37 ms with 8
+and 0.37 ms with 16 (the read of a step's window touches one page per block), while a whole
+single-vehicle reset takes 232, 246 and 268 us; 8 keeps nearly all of the gain."""
 
 
 class RoadRing:

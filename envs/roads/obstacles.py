@@ -105,7 +105,8 @@ class _Obstacle(Road):
         # Compare x itself with the extent: x - position can round to just below span at
         # x == end and leave a residue of a few ulps where the road must be flat.
         inside = (x >= start) & (x < end)
-        values = inner(np.clip(np.nan_to_num(x - start), 0.0, span))
+        # clip keeps NaN (set again below) and bounds +-inf: the shapes see only [0, span].
+        values = inner(np.clip(x - start, 0.0, span))
         out = np.where(inside, values, np.where(x >= end, after, 0.0))
         return np.where(np.isnan(x), np.nan, out)
 

@@ -172,3 +172,23 @@ def test_doctests():
 
     for module in (metrics, assessment):
         assert doctest.testmod(module).failed == 0
+
+
+@pytest.mark.parametrize("scale", [2.0 ** -1000, 1e-250, 1e-100, 1.0, 1e100, 1e250])
+def test_metrics_at_any_scale(scale):
+    # Records far from 1 are rescaled by powers of two inside: no underflow of x^4 at
+    # 1e-250, no overflow at 1e250, and the ratios between the metrics stay exact.
+    x = np.random.default_rng(3).standard_normal(600)
+    ref_rms, ref_vdv, ref_crest = rms(x), vdv(x, FS), crest_factor(x)
+    assert rms(scale * x) == pytest.approx(scale * ref_rms, rel=1e-13)
+    assert vdv(scale * x, FS) == pytest.approx(scale * ref_vdv, rel=1e-13)
+    assert crest_factor(scale * x) == pytest.approx(ref_crest, rel=1e-13)
+    assert mtvv(scale * x, FS) == pytest.approx(scale * mtvv(x, FS), rel=1e-12)
+
+
+def test_metrics_of_strided_views_equal_those_of_copies():
+    rec = np.random.default_rng(4).standard_normal((700, 3, 50))
+    view = rec[:, 1]  # (time, batch), rows 3 x 50 apart
+    for fn in (rms, crest_factor, lambda a, axis: vdv(a, FS, axis=axis)):
+        np.testing.assert_allclose(fn(view, axis=0), fn(np.ascontiguousarray(view.T), axis=-1),
+                                   rtol=1e-13)

@@ -146,3 +146,36 @@ def test_adding_on_the_grid_equals_full_evaluation(road):
     z = np.full(400, 0.5)
     _add_on_grid(z, road, -0.3, 0.013)
     np.testing.assert_array_equal(z, 0.5 + road.elevation(-0.3 + 0.013 * np.arange(400)))
+
+
+class _OtherPCG64(np.random.PCG64):
+    """The same generator under another type: draw() then draws every phase."""
+
+
+def _effective(state: dict) -> tuple:
+    """What decides a PCG64's future draws (the buffered half only while it is buffered)."""
+    return (state["state"]["state"], state["state"]["inc"], state["has_uint32"],
+            state["uinteger"] if state["has_uint32"] else None)
+
+
+@pytest.mark.parametrize("classes", [("C",), ("A", "B", "D")])
+def test_skipping_unused_phases_leaves_the_generator_as_drawing_them(classes):
+    # PCG64.advance() replaces the draws of the harmonics past the band; the stream (with
+    # the 32-bit half an integer draw may leave buffered) must go on as if they were drawn.
+    cfg = RoadConfig(iso_classes=classes, speed=(10.0, 30.0), obstacle_probability=0.5,
+                     obstacle_types=("pothole", "cosine_bump"))
+    roads = EpisodeRoads(cfg, (0.0, -2.0), H, 10, 300)
+    fast = np.random.Generator(np.random.PCG64(7))
+    full = np.random.Generator(_OtherPCG64(7))
+    for _ in range(30):
+        (d1, u1), (d2, u2) = roads.draw(fast), roads.draw(full)
+        assert d1._replace(rng_state=None) == d2._replace(rng_state=None)
+        assert (d1.rng_state is None) == (d2.rng_state is None)
+        if d1.rng_state is not None:
+            assert _effective(d1.rng_state) == _effective(d2.rng_state)
+        assert u1.size < u2.size == roads.n_fft // 2 + 1
+        np.testing.assert_array_equal(u1, u2[:u1.size])
+        assert _effective(fast.bit_generator.state) == _effective(full.bit_generator.state)
+        lo, hi = roads.band(d1.speed)
+        assert hi + 1 == u1.size and lo >= 1
+    assert fast.random() == full.random() and fast.integers(3) == full.integers(3)

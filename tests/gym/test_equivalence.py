@@ -74,6 +74,39 @@ def test_same_step_autoreset_matches_sync(tracker, rng):
     tracker.check(1e-12)
 
 
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_large_batch_with_scattered_episode_ends_matches_sync(mode, tracker, rng):
+    """Many vehicles ending together, with holes where some were reset mid-episode: their
+    metrics come from the record ring in place (NEXT_STEP: one block; SAME_STEP: split at the
+    ring's end), the others' from gathered records; all equal the single envs'."""
+    n = 80
+    kw = {"autoreset_mode": mode} if mode == AutoresetMode.SAME_STEP else {}
+    native = gym.make_vec(QC, num_envs=n, **SHORT, **kw)
+    sync = gym.make_vec(QC, num_envs=n, vectorization_mode="sync",
+                        vector_kwargs={"autoreset_mode": mode}, **SHORT)
+    native.reset(seed=5)
+    sync.reset(seed=5)
+    mask = np.zeros(n, dtype=bool)
+    mask[[3, 40, 41, 79]] = True
+    ended = 0
+    for t, a in enumerate(rng.uniform(-1, 1, (130, n, 1))):
+        if t == 17:
+            ra, rb = native.reset(options={"reset_mask": mask}), sync.reset(options={"reset_mask": mask})
+            tracker.add(ra[0], rb[0], "reset obs")
+            tracker.info(ra[1], rb[1], where="masked reset")
+        ra, rb = native.step(a), sync.step(a)
+        tracker.add(ra[0], rb[0], "obs")
+        tracker.add(ra[1], rb[1], "reward")
+        ia, ib = ra[4], rb[4]
+        if mode == AutoresetMode.SAME_STEP:
+            ia, ib = ia.get("final_info", {}), ib.get("final_info", {})
+        if "episode_metrics" in ib:
+            ended += int(ib["_episode_metrics"].sum())
+            tracker.info(ia["episode_metrics"], ib["episode_metrics"], where=f"metrics, step {t}")
+    assert ended >= 3 * n - 4
+    tracker.check(1e-12)
+
+
 def test_same_seed_same_trajectory_and_pickle_round_trip(rng):
     actions = rng.uniform(-1, 1, (300, 2)).astype(np.float32)
     noise = {"sensor_noise": {"body_acc_front": 0.2}}
