@@ -9,6 +9,8 @@ axis. Integrals are rectangle sums over the samples, so a record of ``n`` sample
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy import signal as sps
 
@@ -26,16 +28,24 @@ def _record(x, axis: int, what: str = "record"
     and crest factor stay exact ratios of each other for any scale, and a record in the
     usual range is not touched at all: each function makes one or two passes over it.
     """
-    a = np.moveaxis(np.asarray(x, dtype=float), axis, -1)
+    a = np.asarray(x, dtype=float)
+    if a.ndim == 0:
+        raise ValueError(f"{what} must be an array with a time axis, got a scalar")
+    if axis != -1 and axis != a.ndim - 1:
+        a = np.moveaxis(a, axis, -1)
     if a.shape[-1] == 0:
         raise ValueError(f"{what} is empty: need at least one sample")
-    # max and min propagate NaN and inf: this is the finiteness check, at no extra pass.
-    hi, lo = np.max(a, axis=-1), np.min(a, axis=-1)
-    if not (np.all(np.isfinite(hi)) and np.all(np.isfinite(lo))):
-        raise ValueError(f"{what} contains NaN or infinite values")
+    # max and min propagate NaN and inf: this is the finiteness check, at no extra pass (and
+    # few calls: a single environment's episode ends every thousand steps).
+    hi, lo = a.max(axis=-1), a.min(axis=-1)
     peak = np.maximum(hi, -lo)
+    top, bottom = float(peak.max()), float(peak.min())
+    if not math.isfinite(top):
+        raise ValueError(f"{what} contains NaN or infinite values")
+    if top <= _HUGE and bottom >= _TINY:
+        return a, hi, lo, 1.0
     far = (peak > 0.0) & ((peak < _TINY) | (peak > _HUGE))
-    if not far.any():
+    if not far.any():  # all-zero records need no scale either
         return a, hi, lo, 1.0
     e = np.where(far, np.frexp(peak)[1], 0)
     return np.ldexp(a, -e[..., None]), hi, lo, np.ldexp(1.0, e)
@@ -79,6 +89,9 @@ def vdv(a_w, fs: float, *, axis: int = -1) -> np.ndarray:
     """
     fs = _check_fs(fs)
     a, _, _, back = _record(a_w, axis)
+    if a.size <= 1 << 16:
+        sq = a * a
+        return back * (_sum_squares(sq) / fs) ** 0.25
     # No temporary: a fresh array of a large batch's size costs more in page faults than
     # the products themselves.
     return back * (np.einsum("...t,...t,...t,...t->...", a, a, a, a) / fs) ** 0.25

@@ -120,8 +120,12 @@ class EpisodeRoads:
             self.fixed = road_from_spec({"obstacles": [dict(o) for o in config.obstacles]}, None)
 
     # --- drawing -------------------------------------------------------------------------
-    def draw(self, rng: np.random.Generator) -> tuple[EpisodeDraw, np.ndarray | None]:
-        """One episode's draws, in a fixed order: class, speed, road phases, obstacle."""
+    def draw(self, rng: np.random.Generator) -> tuple[EpisodeDraw, tuple[int, np.ndarray] | None]:
+        """One episode's draws, in a fixed order: class, speed, road phases, obstacle.
+
+        Returns the draw and, for an ISO road, ``(lo, u)``: the uniform phase draws ``u`` of
+        the harmonics ``lo, lo + 1, ...`` of its band (see :meth:`band`), else None.
+        """
         cfg = self.config
         cls = None
         if cfg.iso_classes:
@@ -136,18 +140,20 @@ class EpisodeRoads:
             # The draws of iso8608_road's uniform(0, 2 pi, size) (phase = 2 pi u, bit for bit),
             # so the road can be rebuilt from the state; scaled later, in band only.
             size = self.n_fft // 2 + 1
-            used = self.band(speed)[1] + 1
+            lo, hi = self.band(speed)
+            used = hi + 1
             if type(bits) is np.random.PCG64 and used < size:
                 # Only the harmonics up to the band's end are used: PCG64 skips the others in
                 # O(log n), exactly as drawing them would (random() takes one output each).
-                ph = rng.random(used)
+                u = rng.random(used)
                 bits.advance(size - used)
                 if state["has_uint32"]:  # advance() drops the buffered half of an output
                     after = bits.state
                     after["has_uint32"], after["uinteger"] = 1, state["uinteger"]
                     bits.state = after
             else:
-                ph = rng.random(size)
+                u = rng.random(size)
+            ph = (lo, u[lo:max(lo, used)])
         obstacle = None
         if cfg.obstacle_probability > 0 and rng.random() < cfg.obstacle_probability:
             kind = cfg.obstacle_types[int(rng.integers(len(cfg.obstacle_types)))]
@@ -198,17 +204,15 @@ class EpisodeRoads:
         width = n_fft // 2 + 1
         spectra = self._buffer("spectra", (m, width), complex)
         rows, lows, sizes, scales, angles = [], [], [], [], []
-        for i, (d, u) in enumerate(zip(draws, phases)):
-            if d.road_class is not None:
-                lo, hi = self.band(d.speed)
-                if hi >= lo:
-                    dn = 1.0 / (n_fft * GRID * d.speed * self.h)
-                    rows.append(i)
-                    lows.append(lo)
-                    sizes.append(hi + 1 - lo)
-                    scales.append(0.5 * n_fft * math.sqrt(
-                        2.0 * ISO8608_CLASSES[d.road_class] * ISO8608_N0 ** 2 / dn))
-                    angles.append(u[lo:hi + 1])
+        for i, (d, ph) in enumerate(zip(draws, phases)):
+            if d.road_class is not None and ph[1].size:
+                dn = 1.0 / (n_fft * GRID * d.speed * self.h)
+                rows.append(i)
+                lows.append(ph[0])
+                sizes.append(ph[1].size)
+                scales.append(0.5 * n_fft * math.sqrt(
+                    2.0 * ISO8608_CLASSES[d.road_class] * ISO8608_N0 ** 2 / dn))
+                angles.append(ph[1])
         flat = None
         if rows:  # the bands of the whole batch in one pass: one cos, one sin, one scatter
             size = np.array(sizes)

@@ -100,15 +100,14 @@ class _Obstacle(Road):
 
     def _eval(self, x: np.ndarray, inner, after: float) -> np.ndarray:
         x = np.asarray(x, dtype=np.float64)
-        span = self._span
         start, end = self.extent
+        # clip bounds +-inf and keeps NaN, which no comparison below selects: NaN stays NaN.
+        out = np.array(inner(np.clip(x - start, 0.0, self._span)), dtype=np.float64)
         # Compare x itself with the extent: x - position can round to just below span at
         # x == end and leave a residue of a few ulps where the road must be flat.
-        inside = (x >= start) & (x < end)
-        # clip keeps NaN (set again below) and bounds +-inf: the shapes see only [0, span].
-        values = inner(np.clip(x - start, 0.0, span))
-        out = np.where(inside, values, np.where(x >= end, after, 0.0))
-        return np.where(np.isnan(x), np.nan, out)
+        out[x < start] = 0.0
+        out[x >= end] = after
+        return out
 
     def elevation(self, x: np.ndarray) -> np.ndarray:
         return self._eval(x, self._shape, self._after)

@@ -173,9 +173,11 @@ def test_skipping_unused_phases_leaves_the_generator_as_drawing_them(classes):
         assert (d1.rng_state is None) == (d2.rng_state is None)
         if d1.rng_state is not None:
             assert _effective(d1.rng_state) == _effective(d2.rng_state)
-        assert u1.size < u2.size == roads.n_fft // 2 + 1
-        np.testing.assert_array_equal(u1, u2[:u1.size])
-        assert _effective(fast.bit_generator.state) == _effective(full.bit_generator.state)
+        if d1.road_class is None:
+            assert u1 is u2 is None
+            continue
         lo, hi = roads.band(d1.speed)
-        assert hi + 1 == u1.size and lo >= 1
+        assert u1[0] == u2[0] == lo >= 1 and u1[1].size == u2[1].size == hi + 1 - lo
+        np.testing.assert_array_equal(u1[1], u2[1])
+        assert _effective(fast.bit_generator.state) == _effective(full.bit_generator.state)
     assert fast.random() == full.random() and fast.integers(3) == full.integers(3)
