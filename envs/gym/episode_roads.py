@@ -214,17 +214,13 @@ class EpisodeRoads:
                     2.0 * ISO8608_CLASSES[d.road_class] * ISO8608_N0 ** 2 / dn))
                 angles.append(ph[1])
         flat = None
-        if rows:  # the bands of the whole batch in one pass: one cos, one sin, one scatter
+        if rows:  # the bands of the whole batch in one pass: one set of phasors, one scatter
             size = np.array(sizes)
             first = np.cumsum(size) - size  # where each band starts in the concatenation
             k = np.arange(int(size.sum())) + np.repeat(np.array(lows) - first, size)
             flat = np.repeat(np.array(rows) * width, size) + k
-            phase = (2.0 * np.pi) * np.concatenate(angles)
             amp = np.repeat(np.array(scales), size) * self._inv_k[k]
-            values = np.empty(k.size, dtype=complex)
-            np.multiply(amp, np.cos(phase), out=values.real)
-            np.multiply(amp, np.sin(phase), out=values.imag)
-            spectra.reshape(-1)[flat] = values
+            spectra.reshape(-1)[flat] = _phasors(np.concatenate(angles), amp)
         z = np.fft.irfft(spectra, n_fft, axis=-1, out=self._buffer("profiles", (m, n_fft)))
         if flat is not None:
             spectra.reshape(-1)[flat] = 0.0  # the buffer stays zero outside the bands written
@@ -306,6 +302,29 @@ class EpisodeRoads:
         state = self.__dict__.copy()
         state["_work"] = {}  # work buffers are rebuilt on demand
         return state
+
+
+def _phasors(u: np.ndarray, amp: np.ndarray) -> np.ndarray:
+    """``amp * exp(2 pi i u)`` through the half-angle tangent, to a few ulp of cos and sin.
+
+    NumPy's float64 ``cos`` and ``sin`` are scalar libm calls (14 ns an element on the 2-core
+    machine) while ``tan`` is vectorised: with ``t = tan(pi v)``, ``v = u - rint(u)`` in
+    [-1/2, 1/2], ``cos = (1 - t^2) / (1 + t^2)`` and ``sin = 2 t / (1 + t^2)`` take a fifth of
+    the time of the two calls. ``t`` stays finite (``pi/2`` is not a double) and both
+    quotients are well conditioned in ``t``, even where it is large.
+    """
+    t = u - np.rint(u)
+    t *= np.pi
+    np.tan(t, out=t)
+    t2 = t * t
+    d = 1.0 + t2
+    np.divide(amp, d, out=d)
+    out = np.empty(u.size, dtype=complex)
+    np.subtract(1.0, t2, out=t2)
+    np.multiply(t2, d, out=out.real)
+    t *= 2.0
+    np.multiply(t, d, out=out.imag)
+    return out
 
 
 def _band(dn: float, n_fft: int) -> tuple[int, int]:

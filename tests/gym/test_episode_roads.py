@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from suspension_gym.envs.gym.config import RoadConfig
-from suspension_gym.envs.gym.episode_roads import GRID, EpisodeRoads, _evaluate
+from suspension_gym.envs.gym.episode_roads import GRID, EpisodeRoads, _evaluate, _phasors
 from suspension_gym.envs.gym.plant import road_reduction
 from suspension_gym.envs.gym.road_ring import RoadRing
 from suspension_gym.envs.roads import CosineBump, Step, iso8608_road
@@ -181,3 +181,14 @@ def test_skipping_unused_phases_leaves_the_generator_as_drawing_them(classes):
         np.testing.assert_array_equal(u1[1], u2[1])
         assert _effective(fast.bit_generator.state) == _effective(full.bit_generator.state)
     assert fast.random() == full.random() and fast.integers(3) == full.integers(3)
+
+
+def test_phasors_equal_cos_and_sin_to_rounding():
+    rng = np.random.default_rng(9)
+    u = np.concatenate([rng.random(20000), [0.0, 0.25, 0.5, 0.75, np.nextafter(0.5, 0.0),
+                                            np.nextafter(1.0, 0.0), 0.125, 0.375]])
+    amp = rng.uniform(0.1, 10.0, u.size)
+    z = _phasors(u, amp)
+    # libm's own error is about an ulp of the amplitude; these stay within a few.
+    assert np.all(np.abs(z.real - amp * np.cos(2 * np.pi * u)) <= 2e-15 * amp)
+    assert np.all(np.abs(z.imag - amp * np.sin(2 * np.pi * u)) <= 2e-15 * amp)
