@@ -18,6 +18,18 @@ _TINY, _HUGE = 2.0 ** -200, 2.0 ** 200
 """Peaks between these keep ``x^4`` clear of overflow and of the subnormal range."""
 
 
+def _time_last(x, axis: int, what: str) -> np.ndarray:
+    """``x`` as floats with time last (a view, no copy), checked non-empty."""
+    a = np.asarray(x, dtype=float)
+    if a.ndim == 0:
+        raise ValueError(f"{what} must be an array with a time axis, got a scalar")
+    if axis != -1 and axis != a.ndim - 1:
+        a = np.moveaxis(a, axis, -1)
+    if a.shape[-1] == 0:
+        raise ValueError(f"{what} is empty: need at least one sample")
+    return a
+
+
 def _record(x, axis: int, what: str = "record"
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | float]:
     """A record with time last (a view, no copy), its largest and smallest value, its scale.
@@ -26,15 +38,9 @@ def _record(x, axis: int, what: str = "record"
     by exact powers of two, so their powers neither underflow nor overflow; ``back`` (1.0
     when no record needed it) undoes the scaling. A power-of-two scale is exact, so RMS, VDV
     and crest factor stay exact ratios of each other for any scale, and a record in the
-    usual range is not touched at all: each function makes one or two passes over it.
+    usual range is not touched at all.
     """
-    a = np.asarray(x, dtype=float)
-    if a.ndim == 0:
-        raise ValueError(f"{what} must be an array with a time axis, got a scalar")
-    if axis != -1 and axis != a.ndim - 1:
-        a = np.moveaxis(a, axis, -1)
-    if a.shape[-1] == 0:
-        raise ValueError(f"{what} is empty: need at least one sample")
+    a = _time_last(x, axis, what)
     # max and min propagate NaN and inf: this is the finiteness check, at no extra pass (and
     # few calls: a single environment's episode ends every thousand steps).
     hi, lo = a.max(axis=-1), a.min(axis=-1)
@@ -56,9 +62,36 @@ def _sum_squares(a: np.ndarray) -> np.ndarray:
     return np.einsum("...t,...t->...", a, a)
 
 
+def _plain(squares: np.ndarray) -> bool:
+    """Whether records with these sums of squares need no scaling (see :func:`_record`).
+
+    A finite sum up to 2^400 bounds every ``x^4`` by 2^800; a sum of at least 2^-400 puts the
+    peak's ``x^4`` far above the subnormals (a zero record is exact anyway). NaN or inf
+    samples, or an overflowing sum, fail the test and take the checked, scaled path, so a
+    record in the usual range costs one pass instead of three.
+    """
+    top, bottom = float(squares.max()), float(squares.min())
+    if not (math.isfinite(top) and top <= _HUGE * _HUGE):
+        return False
+    return bottom >= _TINY * _TINY or bool(np.all((squares == 0.0) | (squares >= _TINY * _TINY)))
+
+
 def _rms(x, axis: int, what: str = "record") -> np.ndarray:
-    a, _, _, back = _record(x, axis, what)
+    a = _time_last(x, axis, what)
+    squares = _sum_squares(a)
+    if _plain(squares):
+        return np.sqrt(squares / a.shape[-1])
+    a, _, _, back = _record(a, -1, what)
     return back * np.sqrt(_sum_squares(a) / a.shape[-1])
+
+
+def _sum_fourth_powers(a: np.ndarray) -> np.ndarray:
+    if a.size <= 1 << 16:
+        sq = a * a
+        return _sum_squares(sq)
+    # No temporary: a fresh array of a large batch's size costs more in page faults than
+    # the products themselves.
+    return np.einsum("...t,...t,...t,...t->...", a, a, a, a)
 
 
 def _check_fs(fs: float) -> float:
@@ -88,13 +121,11 @@ def vdv(a_w, fs: float, *, axis: int = -1) -> np.ndarray:
     consecutive records combine as ``(sum VDV_i^4)^(1/4)``.
     """
     fs = _check_fs(fs)
-    a, _, _, back = _record(a_w, axis)
-    if a.size <= 1 << 16:
-        sq = a * a
-        return back * (_sum_squares(sq) / fs) ** 0.25
-    # No temporary: a fresh array of a large batch's size costs more in page faults than
-    # the products themselves.
-    return back * (np.einsum("...t,...t,...t,...t->...", a, a, a, a) / fs) ** 0.25
+    a = _time_last(a_w, axis, "record")
+    if _plain(_sum_squares(a)):
+        return (_sum_fourth_powers(a) / fs) ** 0.25
+    a, _, _, back = _record(a, -1)
+    return back * (_sum_fourth_powers(a) / fs) ** 0.25
 
 
 def running_rms(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
