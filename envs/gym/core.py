@@ -26,13 +26,9 @@ from .assembly import assemble, make_simulator, randomized_vehicle
 from .config import EnvDefaults, EnvOptions
 from .episode_roads import GRID, EpisodeRoad, EpisodeRoads
 from .layout import TERMS, build_layout
-from .metrics import episode_metrics
 from .plant import LinearPlant, SimulatorPlant, equilibrium_map, initial_block, matmul_columns
+from .records import EpisodeRecords
 from .road_ring import RoadRing
-
-_GATHER_MAX = 64
-"""Vehicles ending together from which their records are read in place rather than gathered
-(and the most gathered at once)."""
 
 
 @dataclass(slots=True)
@@ -107,14 +103,9 @@ class BatchedSuspension:
         self._lift_stop = term.liftoff == "terminate"
         self._lift_pen = 0.0 if self._lift_stop else term.liftoff_penalty
         self.term_names = (*TERMS, "liftoff", "termination")
-        # T + 1 rows: an episode's T records, and the step that autoresets it (NEXT_STEP) is
-        # one more. Episodes that end together then start on the same row every time, so
-        # their records are one block of the ring, never split at its end.
-        self.trec = self.T + 1
-        # Time-major, then signal, then vehicle: a step writes one contiguous block, and the
-        # record of a signal over a batch of vehicles is a run of contiguous rows.
-        self.rec = np.empty((self.trec, lay.rec.stop - lay.rec.start, n))
-        self.rec.fill(0.0)
+        self.records = EpisodeRecords(lay, n, self.T)
+        self.trec = self.records.rows
+        """Rows of the per-tick rings (records, sensor noise): one episode and its autoreset."""
         self.tick = 0
         self.first_tick = np.zeros(n, dtype=np.int64)
         self.end_tick = np.zeros(n, dtype=np.int64)
@@ -298,7 +289,7 @@ class BatchedSuspension:
             quad = matmul_columns(self._term_w, sq, np.empty((self._term_w.shape[0], self.n)))
             hit = out[lay.limits].max() > 1.0
         reward = quad[-1]
-        self.rec[t % self.trec] = out[lay.rec]
+        self.records.write(t, out[lay.rec])
         obs = self._observe(out, slice(None), self.ring.column(t) + self._end_offset, t % self.trec)
         if self.hist is not None:
             self.hist[t % (self.D + 1)] = obs
@@ -318,7 +309,8 @@ class BatchedSuspension:
                 ended &= active
             if ended.any():
                 idx = np.flatnonzero(ended)
-                metrics = self._metrics(idx)
+                metrics = self.records.metrics(idx, self.first_tick[idx], self.tick, self.asm,
+                                               self.static_loads, self.dt, self.clipped)
         return StepResult(obs, reward, terminated, truncated, quad, penalties, clipped, metrics, idx)
 
     def _limits(self, out: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -338,66 +330,11 @@ class BatchedSuspension:
         liftoff = lift_hit * -self._lift_pen if self._lift_pen > 0 else self._zero_f
         return terminated, {"liftoff": liftoff, "termination": term}
 
-    # --- episode records -----------------------------------------------------------------
-    def _metrics(self, idx: np.ndarray) -> dict[str, np.ndarray]:
-        """Episode metrics of vehicles ``idx`` from their records (ticks first_tick .. tick-1)."""
-        out = {}
-        starts = self.first_tick[idx]
-        groups = [(int(starts[0]), idx, np.arange(idx.size))] if (starts == starts[0]).all() else [
-            (int(s), idx[starts == s], np.flatnonzero(starts == s)) for s in np.unique(starts)]
-        for s, group, where in groups:
-            first, span = int(group[0]), int(group[-1] - group[0] + 1)
-            if group.size >= _GATHER_MAX and span <= 2 * group.size:
-                # Many vehicles side by side (they ended together): the ring's rows in place,
-                # over the whole span; the vehicles in between (finite records of another
-                # episode) are evaluated too and dropped, cheaper than gathering the rest.
-                cols = slice(first, first + span)
-                m = episode_metrics(self._segments(s, cols), self.asm.comfort_outputs, self.asm.corners,
-                                    self.static_loads[:, cols], self.dt, self.clipped[cols], axis=0)
-                pick = None if span == group.size else group - first
-                for k, v in m.items():
-                    out.setdefault(k, np.empty(idx.size))[where] = v if pick is None else v[pick]
-                continue
-            # A few: their records gathered time-last (the rows of the ring are far apart, and
-            # short rows make slow reductions).
-            for b in range(0, group.size, _GATHER_MAX):
-                cols = group[b:b + _GATHER_MAX]
-                m = episode_metrics(self._gathered(s, cols), self.asm.comfort_outputs, self.asm.corners,
-                                    self.static_loads[:, cols], self.dt, self.clipped[cols], axis=-1)
-                for k, v in m.items():
-                    out.setdefault(k, np.empty(idx.size))[where[b:b + _GATHER_MAX]] = v
-        return out
-
-    def _ring_rows(self, start: int) -> tuple[slice, ...]:
-        """The rows of the record ring from tick ``start`` to now, one slice or two."""
-        r0 = start % self.trec
-        r1 = r0 + (self.tick - start)
-        if r1 <= self.trec:
-            return (slice(r0, r1),)
-        return slice(r0, self.trec), slice(0, r1 - self.trec)
-
-    def _segments(self, start: int, cols) -> dict[str, np.ndarray]:
-        """Records from tick ``start`` to now of vehicles ``cols``, each (steps, M), time first
-        (views of the ring when ``cols`` is a slice and the rows do not wrap)."""
-        parts = [self.rec[rows, :, cols] for rows in self._ring_rows(start)]
-        seg = parts[0] if len(parts) == 1 else np.concatenate(parts)
-        lay = self.layout
-        return {name: seg[:, row - lay.rec.start] for name, row in zip(lay.rec_names, lay.rec_rows)}
-
-    def _gathered(self, start: int, cols: np.ndarray) -> dict[str, np.ndarray]:
-        """Records from tick ``start`` to now of vehicles ``cols``, each (M, steps) contiguous."""
-        parts = [np.take(self.rec[rows], cols, axis=2) for rows in self._ring_rows(start)]
-        seg = parts[0] if len(parts) == 1 else np.concatenate(parts)
-        seg = np.ascontiguousarray(seg.transpose(1, 2, 0))  # (signal, vehicle, time)
-        lay = self.layout
-        return {name: seg[row - lay.rec.start] for name, row in zip(lay.rec_names, lay.rec_rows)}
-
     def signals(self, cols) -> dict[str, np.ndarray]:
         """Recorded end-of-step signals of the current episodes of vehicles ``cols`` (sharing a
         start), by name, each (M, steps): what the episode metrics are computed from."""
         cols = np.atleast_1d(np.asarray(cols, dtype=np.int64))
-        start = int(self.first_tick[cols[0]])
-        return self._gathered(start, cols)
+        return self.records.gathered(int(self.first_tick[cols[0]]), self.tick, cols)
 
     def episode_road(self, i: int) -> EpisodeRoad:
         """Vehicle ``i``'s current episode road, rebuilt with the roads module."""
