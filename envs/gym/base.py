@@ -102,7 +102,7 @@ class SuspensionEnv(CoreDescription, gym.Env[np.ndarray, np.ndarray]):
         pen = res.penalties
         values = [-q[0], -q[1], -q[2], -q[3],
                   float(pen["liftoff"][0]) if pen else 0.0, float(pen["termination"][0]) if pen else 0.0,
-                  int(res.clipped[0]), *self.core.plant.out[self._rec_rows, 0].tolist()]
+                  int(res.clipped[0]), *self.core.plant.out.take(self._rec_rows).tolist()]
         info: dict[str, Any] = dict(zip(self._info_keys, values))
         if res.metrics is not None:
             info["episode_metrics"] = {k: float(v[0]) for k, v in res.metrics.items()}

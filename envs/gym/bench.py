@@ -4,9 +4,14 @@ Measures, in one process and one run, the steps per second of each single enviro
 (through :func:`gymnasium.make`, wrappers included) and the env-steps per second of its native
 vector environment at several batch sizes, next to Gymnasium's ``CartPole-v1`` and CartPole's
 own native vector environment, and prints the ratios. Actions are random, drawn before the
-timing; each timed run lasts at least ``min_time`` seconds and at least ``min_episodes``
-episodes of the suspension env, so the autoresets (new roads) are part of the rate.
-Construction and the first reset are timed separately.
+timing; each timed round lasts at least ``min_time`` seconds and is a whole number of the
+suspension env's episodes (at least ``min_episodes``), so the autoresets (new roads) are part
+of the rate in their true proportion. Construction and the first reset are timed separately.
+
+Every case runs ``rounds`` times, interleaved with the other environments of its batch size
+(CartPole-v1 first), and reports the median round: on a shared machine a burst of load
+then slows one round of each environment, not one environment's whole measurement, and
+the ratios compare like with like. Every round's rate is in the JSON.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import json
 import math
 import os
 import platform
+import statistics
 import time
 from typing import Any
 
@@ -23,6 +29,7 @@ import numpy as np
 
 DEFAULT_ENVS = ("suspension_gym/QuarterCar-v0", "suspension_gym/HalfCar-v0")
 DEFAULT_SIZES = (1, 64, 1024, 4096)
+DEFAULT_ROUNDS = 3
 TARGETS = {"single_vs_cartpole": 0.3,
            "suspension_gym/QuarterCar-v0": 5e6, "suspension_gym/HalfCar-v0": 1e6}
 """Issue 3 targets: single-env rate >= 0.3 x CartPole-v1's; native vector env at N = 4096."""
@@ -33,55 +40,85 @@ def _actions(space, n: int, seed: int = 0) -> list:
     return [space.sample() for _ in range(n)]
 
 
-def _time_single(env_id: str, min_time: float, min_steps: int) -> dict[str, float]:
-    import gymnasium as gym
+class _Timed:
+    """One environment under test: built and reset once, then timed in rounds."""
 
-    t0 = time.perf_counter()
-    env = gym.make(env_id)
-    env.reset(seed=0)
-    setup = time.perf_counter() - t0
-    actions = _actions(env.action_space, 1024)
-    steps, t0, c0 = 0, time.perf_counter(), time.process_time()
-    while True:
-        for a in actions:
-            _, _, terminated, truncated, _ = env.step(a)
-            if terminated or truncated:
-                env.reset()
-        steps += len(actions)
-        elapsed = time.perf_counter() - t0
-        if elapsed >= min_time and steps >= min_steps:
-            break
-    cpu = time.process_time() - c0
-    env.close()
-    return {"steps_per_s": steps / elapsed, "steps_per_cpu_s": steps / cpu, "steps": steps,
-            "seconds": elapsed, "cpu_seconds": cpu, "setup_s": setup}
+    def __init__(self, env_id: str, n: int | None) -> None:
+        import gymnasium as gym
 
+        self.n = n
+        t0 = time.perf_counter()
+        if n is None:
+            self.env = gym.make(env_id)
+        else:
+            self.env = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+        self.env.reset(seed=0)
+        self.setup = time.perf_counter() - t0
+        self.actions = _actions(self.env.action_space, 1024 if n is None else 16)
 
-def _time_vector(env_id: str, n: int, min_time: float, min_steps: int) -> dict[str, float]:
-    import gymnasium as gym
+    def run(self, min_time: float, block: int) -> tuple[int, float, float]:
+        """Blocks of ``block`` steps for at least ``min_time`` s: (steps, wall s, CPU s)."""
+        env, actions, steps = self.env, self.actions, 0
+        t0, c0 = time.perf_counter(), time.process_time()
+        while True:
+            if self.n is None:
+                for k in range(steps, steps + block):
+                    _, _, terminated, truncated, _ = env.step(actions[k % len(actions)])
+                    if terminated or truncated:
+                        env.reset()
+            else:
+                for k in range(block):
+                    env.step(actions[k % len(actions)])
+            steps += block
+            elapsed = time.perf_counter() - t0
+            if elapsed >= min_time:
+                return steps, elapsed, time.process_time() - c0
 
-    t0 = time.perf_counter()
-    envs = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
-    envs.reset(seed=0)
-    setup = time.perf_counter() - t0
-    actions = _actions(envs.action_space, 16)
-    steps, t0, c0 = 0, time.perf_counter(), time.process_time()
-    while True:
-        for a in actions:
-            envs.step(a)
-        steps += len(actions)
-        elapsed = time.perf_counter() - t0
-        if elapsed >= min_time and steps >= min_steps:
-            break
-    cpu = time.process_time() - c0
-    envs.close()
-    return {"env_steps_per_s": n * steps / elapsed, "env_steps_per_cpu_s": n * steps / cpu,
-            "steps": steps, "seconds": elapsed, "cpu_seconds": cpu, "setup_s": setup}
+    def close(self) -> None:
+        self.env.close()
 
 
-def run_env_benchmark(env_ids=DEFAULT_ENVS, sizes=DEFAULT_SIZES, min_time: float = 2.0,
+def _blocks(episode: int, min_episodes: float) -> tuple[int, int]:
+    """Steps per timed block of a suspension env, (single, vector): whole episodes, at least
+    ``min_episodes`` of them (``episode`` steps for the single env, plus the autoreset step
+    in the vector env), so that every round pays the same share of episode boundaries; 16
+    steps for a smoke run (``min_episodes = 0``)."""
+    if min_episodes <= 0:
+        return 16, 16
+    k = max(1, math.ceil(min_episodes))
+    return k * episode, k * (episode + 1)
+
+
+def _summary(timed: _Timed, runs: list[tuple[int, float, float]]) -> dict[str, Any]:
+    """The median round's rates (per wall and per CPU second), with every round's."""
+    per = 1 if timed.n is None else timed.n
+    rates = [per * steps / wall for steps, wall, _ in runs]
+    cpu_rates = [per * steps / cpu for steps, _, cpu in runs]
+    key = "steps_per_s" if timed.n is None else "env_steps_per_s"
+    return {key: statistics.median(rates), f"{key[:-2]}_cpu_s": statistics.median(cpu_rates),
+            "rounds": rates, "steps": sum(r[0] for r in runs), "seconds": sum(r[1] for r in runs),
+            "cpu_seconds": sum(r[2] for r in runs), "setup_s": timed.setup}
+
+
+def _measure(group: dict[str, int | None], rounds: int, min_time: float,
+             blocks: dict[str, int]) -> dict[str, dict[str, Any]]:
+    """Time the environments of one batch size (None: single envs) in interleaved rounds,
+    each a whole number of blocks of steps (``blocks`` by env id, see :func:`_blocks`)."""
+    timed = {env_id: _Timed(env_id, n) for env_id, n in group.items()}
+    runs: dict[str, list] = {env_id: [] for env_id in group}
+    try:
+        for _ in range(rounds):
+            for env_id, t in timed.items():
+                runs[env_id].append(t.run(min_time, blocks[env_id][t.n is not None]))
+    finally:
+        for t in timed.values():
+            t.close()
+    return {env_id: _summary(timed[env_id], runs[env_id]) for env_id in group}
+
+
+def run_env_benchmark(env_ids=DEFAULT_ENVS, sizes=DEFAULT_SIZES, min_time: float = 1.0,
                       min_episodes: float = 1.2, reference: str = "CartPole-v1",
-                      quick: bool = False) -> dict[str, Any]:
+                      quick: bool = False, rounds: int = DEFAULT_ROUNDS) -> dict[str, Any]:
     """Throughput of the suspension envs next to ``reference``, as a JSON-ready dict.
 
     The result holds ``single``, ``vector`` and ``ratios`` by env id and batch size,
@@ -94,18 +131,24 @@ def run_env_benchmark(env_ids=DEFAULT_ENVS, sizes=DEFAULT_SIZES, min_time: float
     sizes : sequence of int
         Batch sizes of the native vector envs.
     min_time : float
-        Minimum duration of each timed run [s].
+        Minimum duration of each timed round [s].
     min_episodes : float
-        Minimum episodes (of the suspension env's registered length) per timed run, so that
-        resets are included; CartPole episodes are short anyway.
+        Minimum episodes (of the suspension env's registered length) per timed round, which
+        is always whole episodes, so that resets are included in their true proportion;
+        CartPole episodes are short anyway.
     quick : bool
-        A smoke run: 0.2 s per case, batch sizes up to 64, no minimum episode count.
+        A smoke run: 0.2 s per round, one round, batch sizes up to 64, no minimum episode
+        count.
+    rounds : int
+        Timed rounds per case, interleaved across the environments; the median is reported.
     """
     import gymnasium as gym
 
     if quick:
-        min_time, min_episodes = min(min_time, 0.2), 0.0
+        min_time, min_episodes, rounds = min(min_time, 0.2), 0.0, 1
         sizes = tuple(n for n in sizes if n <= 64) or (1,)
+    if not (isinstance(rounds, int) and rounds >= 1):
+        raise ValueError(f"rounds must be a positive integer, got {rounds!r}")
 
     import suspension_gym  # noqa: F401  (registers the ids)
 
@@ -113,22 +156,23 @@ def run_env_benchmark(env_ids=DEFAULT_ENVS, sizes=DEFAULT_SIZES, min_time: float
         "machine": {"platform": platform.platform(), "python": platform.python_version(),
                     "numpy": np.__version__, "gymnasium": gym.__version__, "cpus": os.cpu_count(),
                     "load_average": list(os.getloadavg()) if hasattr(os, "getloadavg") else None},
-        "min_time_s": min_time, "reference": reference, "single": {}, "vector": {}, "ratios": {},
+        "min_time_s": min_time, "rounds": rounds, "reference": reference,
+        "single": {}, "vector": {}, "ratios": {},
     }
-    ref_single = _time_single(reference, min_time, 0)
-    result["single"][reference] = ref_single
-    ref_vector = {n: _time_vector(reference, n, min_time, 0) for n in sizes}
-    result["vector"][reference] = {str(n): v for n, v in ref_vector.items()}
+    ids = (reference, *env_ids)
+    blocks = {reference: (1024, 16)}
+    blocks.update({e: _blocks(gym.spec(e).max_episode_steps or 1000, min_episodes) for e in env_ids})
+    result["single"] = _measure(dict.fromkeys(ids), rounds, min_time, blocks)
+    by_size = {n: _measure(dict.fromkeys(ids, n), rounds, min_time, blocks) for n in sizes}
+    for env_id in ids:
+        result["vector"][env_id] = {str(n): by_size[n][env_id] for n in sizes}
+    ref_single = result["single"][reference]["steps_per_s"]
     for env_id in env_ids:
-        episode = gym.spec(env_id).max_episode_steps or 1000
-        steps = math.ceil(min_episodes * episode)
-        single = _time_single(env_id, min_time, steps)
-        result["single"][env_id] = single
-        vec = {n: _time_vector(env_id, n, min_time, steps) for n in sizes}
-        result["vector"][env_id] = {str(n): v for n, v in vec.items()}
+        vec = result["vector"][env_id]
         result["ratios"][env_id] = {
-            "single": single["steps_per_s"] / ref_single["steps_per_s"],
-            **{str(n): vec[n]["env_steps_per_s"] / ref_vector[n]["env_steps_per_s"] for n in sizes},
+            "single": result["single"][env_id]["steps_per_s"] / ref_single,
+            **{str(n): vec[str(n)]["env_steps_per_s"] / result["vector"][reference][str(n)]["env_steps_per_s"]
+               for n in sizes},
         }
     result["targets"] = _targets(result, sizes)
     result["table"] = format_table(result)
@@ -162,6 +206,11 @@ def format_table(result: dict[str, Any]) -> str:
             ratios = " ".join(f"{r[s]:14.2f}" for s in sizes)
             lines.append(f"{'  x ' + ref:34s} {r['single']:18.2f} {ratios}")
     lines.append("")
+    rounds = result.get("rounds", 1)
+    if rounds > 1:
+        lines.append(f"median of {rounds} rounds per case, interleaved across the environments "
+                     f"(each at least {result['min_time_s']:g} s and, for the suspension envs, "
+                     "whole episodes)")
     lines += [f"[{'PASS' if ok else 'FAIL'}] {name}" for name, ok in result["targets"].items()]
     load = result["machine"].get("load_average")
     if load:
@@ -179,13 +228,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--envs", nargs="+", default=list(DEFAULT_ENVS), help="env ids to time")
     parser.add_argument("--sizes", nargs="+", type=int, default=list(DEFAULT_SIZES),
                         help="native vector env sizes")
-    parser.add_argument("--min-time", type=float, default=2.0, help="seconds per timed run")
+    parser.add_argument("--min-time", type=float, default=1.0, help="seconds per timed round")
+    parser.add_argument("--rounds", type=int, default=DEFAULT_ROUNDS,
+                        help="timed rounds per case, interleaved; the median is reported")
     parser.add_argument("--quick", action="store_true", help="smoke run (0.2 s per case, N <= 64)")
     parser.add_argument("--json", metavar="PATH", help="also write the result as JSON")
 
 
 def run(args: argparse.Namespace) -> int:
-    result = run_env_benchmark(args.envs, args.sizes, min_time=args.min_time, quick=args.quick)
+    result = run_env_benchmark(args.envs, args.sizes, min_time=args.min_time, quick=args.quick,
+                               rounds=args.rounds)
     print(result["table"])
     if args.json:
         tmp = f"{args.json}.tmp"  # written whole, then renamed

@@ -125,6 +125,8 @@ class BatchedSuspension:
         self._n_lin = lay.obs_rows.size
         self._low_col = lay.obs_low.astype(float)[:, None]
         self._high_col = lay.obs_high.astype(float)[:, None]
+        k = lay.obs_rows.size
+        self._low_1d, self._high_1d = self._low_col[:k, 0], self._high_col[:k, 0]
         self._obs_buf = np.empty((self.n_obs, n))
         # Preview: per vehicle, ring offset (whole samples) and fraction of each distance.
         self._prev = np.asarray(options.preview, dtype=float)
@@ -210,6 +212,11 @@ class BatchedSuspension:
         sensor noise, clipped to the sensor range, then one transposing cast.
         """
         m, k = block.shape[1], self._n_lin
+        if self._plain_obs and m == 1:  # a single environment: 1-D, the fewest calls
+            s = block.take(self.layout.obs_rows)  # (n_out, 1): flat index = row
+            np.minimum(s, self._high_1d, out=s)
+            np.maximum(s, self._low_1d, out=s)
+            return s.astype(np.float32)[None]
         if self._plain_obs:  # the common case, in as few calls as possible
             s = block[self.layout.obs_rows]
             if m > 64:

@@ -50,7 +50,7 @@ class RoadRing:
             # Touch every page now: first-touch page faults would otherwise land in the resets.
             arr.fill(0.0)
             self.data.append(arr)
-        self._single = [d.reshape(-1) for d in self.data] if n == 1 else None
+        self._single = self._single_plan() if n == 1 else None
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -59,7 +59,13 @@ class RoadRing:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._single = [d.reshape(-1) for d in self.data] if self.n == 1 else None
+        self._single = self._single_plan() if self.n == 1 else None
+
+    def _single_plan(self) -> list[tuple[np.ndarray, int, int, int]]:
+        """Per channel, for one vehicle: its samples (a flat view), the samples a step
+        advances, the ring length and the window width (precomputed: read every step)."""
+        return [(d.reshape(-1), self.S // q, self.L // q, self.S // q + 1)
+                for d, q in zip(self.data, self.rates)]
 
     def column(self, tick: int, channel: int = 0) -> int:
         """Column of channel ``channel`` holding the sample at the start of step ``tick``."""
@@ -80,10 +86,9 @@ class RoadRing:
         0's samples in its first rows, then channel 1's, ..."""
         row, n = 0, self.n
         if n == 1:  # a single environment: one short slice per channel
-            flat = dest.reshape(-1)
-            for c, q in enumerate(self.rates):
-                col, w = (tick * self.S // q) % (self.L // q), self.S // q + 1
-                flat[row:row + w] = self._single[c][col:col + w]
+            for src, per_tick, length, w in self._single:
+                col = (tick * per_tick) % length
+                dest[row:row + w, 0] = src[col:col + w]
                 row += w
             return
         for c, q in enumerate(self.rates):
