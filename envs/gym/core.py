@@ -227,12 +227,14 @@ class BatchedSuspension:
             return s.T.astype(np.float32, order="C")
         s = self._obs_buf if m == self.n else np.empty((self.n_obs, m))
         if self._prev.size:
-            flat = self.ring.data[0].reshape(-1)
+            ring = self.ring
+            flat = ring.data[0].reshape(-1)
             vehicles = np.arange(self.n)[cols]
-            now = self.ring.flat_index(0, vehicles, col_now)
-            ahead = now + self._prev_i[:, cols] * self.ring.lanes
-            z0, z1 = flat[ahead], flat[ahead + self.ring.lanes]
-            np.subtract(z0 + self._prev_t[:, cols] * (z1 - z0), flat[now], out=s[k:])
+            ahead = col_now + self._prev_i[:, cols]
+            z0 = flat[ring.flat_index(0, vehicles, ahead)]
+            z1 = flat[ring.flat_index(0, vehicles, ahead + 1)]
+            np.subtract(z0 + self._prev_t[:, cols] * (z1 - z0), flat[ring.flat_index(0, vehicles, col_now)],
+                        out=s[k:])
         if self.noise is not None:
             noise = self.noise[noise_row]  # (n_obs, N) view, then the columns
             np.add(block[self.layout.obs_rows], noise[:k, cols], out=s[:k])

@@ -1,7 +1,7 @@
 """``RoadRing``: the road samples every vehicle's physics steps read, stored once per episode.
 
 Filled at reset by :class:`~suspension_gym.envs.gym.episode_roads.EpisodeRoads`; read every
-step through a tick shared by the whole batch, so the window of a step is one slice.
+step through a tick shared by the whole batch, so the window of a step is one block.
 """
 
 from __future__ import annotations
@@ -10,26 +10,20 @@ import math
 
 import numpy as np
 
-LANES = 8
-"""Vehicles interleaved per block of the road ring (see :class:`RoadRing`). Measured on the
-2-core machine at N = 4096 (QuarterCar-v0): a step takes 0.47 ms with 4 lanes, 0.37 ms with 8
-and 0.37 ms with 16 (the read of a step's window touches one page per block), while a whole
-single-vehicle reset takes 232, 246 and 268 us; 8 keeps nearly all of the gain."""
-
 
 class RoadRing:
     """Rings of road samples shared by ``n`` vehicles (see module docstring).
 
     One ring per road input ("channel") ``c``, holding a sample every ``rates[c]`` physics
     steps (the front road on its own grid needs no samples in between: it is linear there).
-    Logical sample ``q`` of a channel lives at column ``q mod L_c``; the first columns are
-    mirrored after ``L_c`` so that every window and look-ahead is one slice.
+    Logical sample ``p`` of a channel belongs to step slot ``p // w0 mod slots`` (``w0 = S /
+    rate`` samples a step), and each slot also repeats the first sample of the next one.
 
-    Memory is ``(blocks, columns, LANES)``: blocks of :data:`LANES` vehicles, time, then the
-    vehicles of the block. A step reads short contiguous runs (the block's vehicles x its
-    samples); a reset of a single vehicle writes nearly consecutive cache lines. (Time-major
-    rows made single-vehicle resets 10x dearer, vehicle-major rows every step, and in long
-    runs vehicles do reset a few at a time.)
+    Memory is ``(slots, n, w0 + 1)``: step, vehicle, then the samples of that step. A step
+    reads one contiguous block (all vehicles' windows, 4096 x 6 doubles for the quarter car:
+    a fifth of the time of reading the same windows from 8-vehicle blocks of a sample-major
+    ring), and a vehicle's episode is one short run of its own per step, so a single reset
+    writes one cache line a step (a sample-major ring writes one a sample).
     """
 
     def __init__(self, n: int, substeps: int, samples: int, lookahead: int,
@@ -40,87 +34,103 @@ class RoadRing:
         self.S = substeps
         self.rates = tuple(rates)
         self.samples = samples
+        self.lookahead = lookahead
         self.L = math.ceil(samples / substeps) * substeps
-        self.lanes = min(LANES, n)
-        self.blocks = math.ceil(n / self.lanes)
+        """Physics steps of road per ring period: an episode, its look-ahead, to whole steps."""
+        self.slots = self.L // substeps
         self.data = []
         for q in self.rates:
-            width = self.L // q + substeps // q + 1 + math.ceil(lookahead / q) + 1
-            arr = np.empty((self.blocks, width, self.lanes))
+            arr = np.empty((self.slots, n, substeps // q + 1))
             # Touch every page now: first-touch page faults would otherwise land in the resets.
             arr.fill(0.0)
             self.data.append(arr)
         self._single = self._single_plan() if n == 1 else None
+        self._index_cache: dict[tuple[int, int, int], np.ndarray] = {}
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         state["_single"] = None  # views of data: rebuilt, or a pickle would copy them apart
+        state["_index_cache"] = {}
         return state
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._single = self._single_plan() if self.n == 1 else None
 
-    def _single_plan(self) -> list[tuple[np.ndarray, int, int, int]]:
-        """Per channel, for one vehicle: its samples (a flat view), the samples a step
-        advances, the ring length and the window width (precomputed: read every step)."""
-        return [(d.reshape(-1), self.S // q, self.L // q, self.S // q + 1)
-                for d, q in zip(self.data, self.rates)]
+    def _single_plan(self) -> list[np.ndarray]:
+        """Per channel, one vehicle's windows, (slots, w0 + 1) views (read every step)."""
+        return [d[:, 0] for d in self.data]
 
     def column(self, tick: int, channel: int = 0) -> int:
-        """Column of channel ``channel`` holding the sample at the start of step ``tick``."""
+        """Logical sample (mod the ring) of ``channel`` at the start of step ``tick``."""
         q = self.rates[channel]
         return (tick * self.S // q) % (self.L // q)
 
-    def row(self, channel: int, vehicle: int) -> np.ndarray:
-        """All columns of one vehicle's ring of ``channel`` (a strided view)."""
-        return self.data[channel][vehicle // self.lanes, :, vehicle % self.lanes]
+    def flat_index(self, channel: int, vehicles: np.ndarray, sample) -> np.ndarray:
+        """Indices into ``data[channel].reshape(-1)`` of logical samples ``sample`` (any
+        integers, taken mod the ring) of ``vehicles`` (broadcast against each other)."""
+        w0 = self.S // self.rates[channel]
+        slot, k = np.divmod(np.asarray(sample) % (self.slots * w0), w0)
+        return (slot * self.n + vehicles) * (w0 + 1) + k
 
-    def flat_index(self, channel: int, vehicles: np.ndarray, column) -> np.ndarray:
-        """Indices into ``data[channel].reshape(-1)`` of ``(vehicle, column)`` pairs."""
-        width = self.data[channel].shape[1]
-        return ((vehicles // self.lanes) * width + column) * self.lanes + vehicles % self.lanes
+    def row(self, channel: int, vehicle: int) -> np.ndarray:
+        """One vehicle's ring of ``channel`` in sample order, followed by its first samples
+        again (one window and the look-ahead), so any of them is one slice (a copy)."""
+        w0 = self.S // self.rates[channel]
+        ring = self.data[channel][:, vehicle, :w0].reshape(-1)
+        extra = w0 + 1 + math.ceil(self.lookahead / self.rates[channel]) + 1
+        return np.concatenate([ring, ring[:extra]])
 
     def read(self, tick: int, dest: np.ndarray) -> None:
         """Write the samples of step ``tick`` into ``dest`` ((sum of S / rate + 1), N): channel
         0's samples in its first rows, then channel 1's, ..."""
-        row, n = 0, self.n
-        if n == 1:  # a single environment: one short slice per channel
-            for src, per_tick, length, w in self._single:
-                col = (tick * per_tick) % length
-                dest[row:row + w, 0] = src[col:col + w]
+        slot, row = tick % self.slots, 0
+        if self.n == 1:  # a single environment: one short slice per channel
+            for windows in self._single:
+                w = windows.shape[1]
+                dest[row:row + w, 0] = windows[slot]
                 row += w
             return
-        for c, q in enumerate(self.rates):
-            col, w = (tick * self.S // q) % (self.L // q), self.S // q + 1
-            block = self.data[c][:, col:col + w].transpose(1, 0, 2)  # (w, blocks, lanes)
-            if self.blocks * self.lanes == n:
-                dest[row:row + w].reshape(w, self.blocks, self.lanes)[...] = block
-            else:
-                dest[row:row + w] = block.reshape(w, -1)[:, :n]
+        for data in self.data:
+            w = data.shape[2]
+            dest[row:row + w] = data[slot].T
             row += w
 
     def write(self, channel: int, cols, tick0: int, samples: np.ndarray) -> None:
         """Store ``samples`` (M, J) of ``channel`` for vehicles ``cols`` (slice or index array):
         sample ``j`` is what step ``tick0 + k`` sees at physics substep ``j rate - k S``."""
-        data, length = self.data[channel], self.L // self.rates[channel]
-        p0 = self.column(tick0, channel)
-        J = samples.shape[1]
-        n1 = min(J, length - p0)
-        mirror = data.shape[1] - length
-        lanes = self.lanes
-        if isinstance(cols, slice) and cols.start % lanes == 0 and (cols.stop - cols.start) % lanes == 0:
-            blocks = slice(cols.start // lanes, cols.stop // lanes)
-            view = samples.reshape(-1, lanes, J).transpose(0, 2, 1)  # whole blocks at once
-            data[blocks, p0:p0 + n1] = view[:, :n1]
-            if n1 < J:
-                data[blocks, :J - n1] = view[:, n1:]
-            data[blocks, length:] = data[blocks, :mirror]
+        data = self.data[channel]
+        w = data.shape[2]
+        m, J = samples.shape
+        # Every sample's own slot (p // w0): the windows of the episode's steps and look-ahead,
+        # overlapping by one sample (the last one's tail repeats the last sample: never read).
+        steps = (J - 1) // (w - 1) + 1
+        if steps > self.slots:
+            raise ValueError(f"{J} samples of channel {channel} do not fit the ring")
+        # One gather builds the windows already in the ring's (step, vehicle, sample) order:
+        # a contiguous block per step for a run of vehicles (numpy copies short inner rows of
+        # a strided view, 6 samples a step, several times slower).
+        stage = np.take(samples.reshape(-1), self._window_index(m, J, w, steps), mode="clip")
+        s0 = tick0 % self.slots
+        first = min(steps, self.slots - s0)
+        if isinstance(cols, slice):
+            data[s0:s0 + first, cols] = stage[:first]
+            if first < steps:
+                data[:steps - first, cols] = stage[first:]
             return
-        vehicles = range(cols.start, cols.stop) if isinstance(cols, slice) else cols
-        for m, i in enumerate(vehicles):
-            b, lane = int(i) // lanes, int(i) % lanes
-            data[b, p0:p0 + n1, lane] = samples[m, :n1]
-            if n1 < J:
-                data[b, :J - n1, lane] = samples[m, n1:]
-            data[b, length:, lane] = data[b, :mirror, lane]
+        for k, i in enumerate(cols):
+            data[s0:s0 + first, int(i)] = stage[:first, k]
+            if first < steps:
+                data[:steps - first, int(i)] = stage[first:, k]
+
+    def _window_index(self, m: int, J: int, w: int, steps: int) -> np.ndarray:
+        """Flat indices into (m, J) samples of the (steps, m, w) windows (cached per shape)."""
+        key = (m, J, w)
+        idx = self._index_cache.get(key)
+        if idx is None:
+            j = np.minimum(np.arange(steps)[:, None] * (w - 1) + np.arange(w)[None, :], J - 1)
+            idx = (np.arange(m)[None, :, None] * J + j[:, None, :]).astype(np.intp)
+            if len(self._index_cache) > 8:
+                self._index_cache.clear()
+            self._index_cache[key] = idx
+        return idx

@@ -43,7 +43,7 @@ def test_every_window_of_an_episode_is_its_samples(half, steps, lookahead, start
 @settings(max_examples=25, deadline=None)
 @given(n=st.sampled_from([1, 5, 16, 20, 33]), data=st.data())
 def test_ring_blocks_hold_every_vehicle(n, data):
-    """Block-interleaved storage: whole-block, partial and scattered writes all read back."""
+    """Step-slot storage: runs of vehicles, partial and scattered writes all read back."""
     S, J = 4, 9
     ring = RoadRing(n, S, J, 0, (1,))
     expect = np.zeros((n, J))
