@@ -299,7 +299,10 @@ class BatchedSuspension:
             hit = out[lay.limits].max() > 1.0
         reward = quad[-1]
         self.records.write(t, out[lay.rec])
-        obs = self._observe(out, slice(None), self.ring.column(t) + self._end_offset, t % self.trec)
+        if self._plain_obs:
+            obs = self._observe(out, slice(None), 0, 0)
+        else:
+            obs = self._observe(out, slice(None), self.ring.column(t) + self._end_offset, t % self.trec)
         if self.hist is not None:
             self.hist[t % (self.D + 1)] = obs
             obs = self.hist[(t - self.D) % (self.D + 1)].copy()

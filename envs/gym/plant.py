@@ -112,6 +112,15 @@ class LinearPlant:
             b[self.front - 1] = 1.0
         self._cur = 0
         self.out = self._bufs[0][self.front:]
+        self._vec = self._vector_views()
+
+    def _vector_views(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]] | None:
+        """One vehicle, one map: per buffer the 1-D (input, output, actuator) views, so a step
+        is a matrix-vector product (``M.dot`` into a view takes 0.6 us, ``matmul`` 1.4 us)."""
+        if self._bufs[0].shape[1] != 1 or self.M.ndim != 2:
+            return None
+        nw = self.nw
+        return [(b[:self.nin, 0], b[self.front:, 0], b[nw:nw + self.na, 0]) for b in self._bufs]
 
     def _map(self, asm: Assembly) -> np.ndarray:
         """:func:`fast_map` with columns reordered to ``[window, u, speed, 1, x]``."""
@@ -123,11 +132,13 @@ class LinearPlant:
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         del state["out"]  # a view of the current buffer; a pickle would copy it apart
+        del state["_vec"]
         return state
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self.out = self._bufs[self._cur][self.front:]
+        self._vec = self._vector_views()
 
     @property
     def window(self) -> np.ndarray:
@@ -136,6 +147,13 @@ class LinearPlant:
 
     def step(self, u: np.ndarray) -> None:
         """Advance with the samples in :attr:`window` and ``u`` (n_act, N) in units of ``u_scale``."""
+        if self._vec is not None:
+            vin, _, act = self._vec[self._cur]
+            act[:] = u[:, 0]
+            self.M.dot(vin, out=self._vec[1 - self._cur][1])
+            self._cur = 1 - self._cur
+            self.out = self._bufs[self._cur][self.front:]
+            return
         cur = self._bufs[self._cur]
         nxt = self._bufs[1 - self._cur]
         nw = self.nw
