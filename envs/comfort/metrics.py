@@ -76,13 +76,23 @@ def _plain(squares: np.ndarray) -> bool:
     return bottom >= _TINY * _TINY or bool(np.all((squares == 0.0) | (squares >= _TINY * _TINY)))
 
 
-def _rms(x, axis: int, what: str = "record") -> np.ndarray:
+def _for_powers(x, axis: int, what: str = "record") -> tuple[np.ndarray, np.ndarray | float, np.ndarray]:
+    """A record ready for its powers: ``(a, back, sum of squares of a)``, time last.
+
+    In the usual range (see :func:`_plain`) ``a`` is the record itself and ``back`` 1.0, at
+    one pass; otherwise the record is checked and scaled by :func:`_record`.
+    """
     a = _time_last(x, axis, what)
     squares = _sum_squares(a)
     if _plain(squares):
-        return np.sqrt(squares / a.shape[-1])
+        return a, 1.0, squares
     a, _, _, back = _record(a, -1, what)
-    return back * np.sqrt(_sum_squares(a) / a.shape[-1])
+    return a, back, _sum_squares(a)
+
+
+def _rms(x, axis: int, what: str = "record") -> np.ndarray:
+    a, back, squares = _for_powers(x, axis, what)
+    return back * np.sqrt(squares / a.shape[-1])
 
 
 def _sum_fourth_powers(a: np.ndarray) -> np.ndarray:
@@ -121,10 +131,7 @@ def vdv(a_w, fs: float, *, axis: int = -1) -> np.ndarray:
     consecutive records combine as ``(sum VDV_i^4)^(1/4)``.
     """
     fs = _check_fs(fs)
-    a = _time_last(a_w, axis, "record")
-    if _plain(_sum_squares(a)):
-        return (_sum_fourth_powers(a) / fs) ** 0.25
-    a, _, _, back = _record(a, -1)
+    a, back, _ = _for_powers(a_w, axis)
     return back * (_sum_fourth_powers(a) / fs) ** 0.25
 
 

@@ -47,8 +47,8 @@ def road_holding_index(z_unsprung, z_road, k_tyre, static_load, *, axis: int = -
     """
     z1, z0 = np.broadcast_arrays(np.asarray(z_unsprung, dtype=float),
                                  np.asarray(z_road, dtype=float))
-    deflection = _rms(z1 - z0, axis, "z_unsprung - z_road")
-    return _positive(k_tyre, "k_tyre") * deflection / _positive(static_load, "static_load")
+    rms_deflection = _rms(z1 - z0, axis, "z_unsprung - z_road")
+    return _positive(k_tyre, "k_tyre") * rms_deflection / _positive(static_load, "static_load")
 
 
 def dynamic_tyre_load_ratio(dynamic_force, static_load, *, axis: int = -1) -> np.ndarray:

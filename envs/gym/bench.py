@@ -94,8 +94,9 @@ def _summary(timed: _Timed, runs: list[tuple[int, float, float]]) -> dict[str, A
     per = 1 if timed.n is None else timed.n
     rates = [per * steps / wall for steps, wall, _ in runs]
     cpu_rates = [per * steps / cpu for steps, _, cpu in runs]
-    key = "steps_per_s" if timed.n is None else "env_steps_per_s"
-    return {key: statistics.median(rates), f"{key[:-2]}_cpu_s": statistics.median(cpu_rates),
+    key, cpu_key = (("steps_per_s", "steps_per_cpu_s") if timed.n is None
+                    else ("env_steps_per_s", "env_steps_per_cpu_s"))
+    return {key: statistics.median(rates), cpu_key: statistics.median(cpu_rates),
             "rounds": rates, "steps": sum(r[0] for r in runs), "seconds": sum(r[1] for r in runs),
             "cpu_seconds": sum(r[2] for r in runs), "setup_s": timed.setup}
 
@@ -231,7 +232,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--min-time", type=float, default=1.0, help="seconds per timed round")
     parser.add_argument("--rounds", type=int, default=DEFAULT_ROUNDS,
                         help="timed rounds per case, interleaved; the median is reported")
-    parser.add_argument("--quick", action="store_true", help="smoke run (0.2 s per case, N <= 64)")
+    parser.add_argument("--quick", action="store_true", help="smoke run (one 0.2 s round per case, N <= 64)")
     parser.add_argument("--json", metavar="PATH", help="also write the result as JSON")
 
 
