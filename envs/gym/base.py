@@ -2,18 +2,47 @@
 
 from __future__ import annotations
 
+import sys
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
+from gymnasium.wrappers import TimeLimit
 
 from .config import EnvDefaults, parse_options
 from .core import BatchedSuspension, StepResult
 from .episode_roads import EpisodeRoad
 
 _ROW0 = np.zeros(1, dtype=np.int64)
+_MAX_FRAMES = 16
+
+
+def outer_time_limit(env: gym.Env) -> int | None:
+    """The smallest step limit of the :class:`gymnasium.wrappers.TimeLimit` wrappers (the one
+    ``gymnasium.make`` adds, or the user's) whose ``reset`` is calling ``env.reset``, else None.
+
+    A wrapper's limit is invisible to the env it wraps: ``gymnasium.make`` consumes
+    ``max_episode_steps`` and gives the env no reference to the wrapper. The wrapper chain's
+    ``reset`` calls are on the call stack, though, so the env finds its limit there, once per
+    episode, and ends the episode at that step itself, with its metrics.
+    """
+    frame = sys._getframe(1)
+    limit = None
+    for _ in range(_MAX_FRAMES):
+        frame = frame.f_back
+        if frame is None:
+            break
+        owner = frame.f_locals.get("self")
+        if owner is None:
+            continue  # a helper function of the chain (e.g. Gymnasium's passive checker)
+        if not isinstance(owner, gym.Env) or owner.unwrapped is not env:
+            break  # left the wrapper chain
+        if isinstance(owner, TimeLimit):
+            steps = owner._max_episode_steps
+            limit = steps if limit is None else min(limit, steps)
+    return limit
 
 
 def check_render_mode(render_mode: str | None) -> None:
@@ -77,12 +106,17 @@ class SuspensionEnv(CoreDescription, gym.Env[np.ndarray, np.ndarray]):
         """This episode's road, start and speed, rebuilt with the roads module."""
         return self.core.episode_road(0)
 
+    def episode_metrics(self) -> dict[str, float]:
+        """The ``info["episode_metrics"]`` of this episode over the steps taken so far: for an
+        episode ended by a wrapper the env cannot see (not a ``TimeLimit``), or mid-episode."""
+        return self.core.episode_metrics(0)
+
     # --- Gymnasium API -------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         if options:
             raise ValueError(f"reset options are not supported, got {sorted(options)}; valid: []")
-        obs, info = self.core.reset(_ROW0, [self.np_random], self.core.tick)
+        obs, info = self.core.reset(_ROW0, [self.np_random], self.core.tick, outer_time_limit(self))
         self._ended = False
         return obs[0], {k: v[0] for k, v in info.items()}
 

@@ -152,11 +152,13 @@ class BatchedSuspension:
         self.hist = np.zeros((self.D + 1, n, self.n_obs), dtype=np.float32) if self.D else None
 
     # --- reset ---------------------------------------------------------------------------
-    def reset(self, cols: np.ndarray, rngs: list[np.random.Generator], first_tick: int
-              ) -> tuple[np.ndarray, dict[str, list]]:
+    def reset(self, cols: np.ndarray, rngs: list[np.random.Generator], first_tick: int,
+              steps: int | None = None) -> tuple[np.ndarray, dict[str, list]]:
         """Start new episodes for vehicles ``cols`` whose first step is tick ``first_tick``.
 
-        Returns their observations (M, n_obs) and reset info lists (speed, road class, obstacle).
+        ``steps``: truncate these episodes after that many steps when it is fewer than the
+        configured ``T`` (an outer time limit). Returns their observations (M, n_obs) and
+        reset info lists (speed, road class, obstacle).
         """
         cols = np.asarray(cols, dtype=np.int64)
         drawn = [self.roads.draw(rng) for rng in rngs]
@@ -182,7 +184,7 @@ class BatchedSuspension:
         for k, i in enumerate(cols):
             self.draws[i] = draws[k]
         self.first_tick[cols] = first_tick
-        self.end_tick[cols] = first_tick + self.T
+        self.end_tick[cols] = first_tick + (self.T if steps is None else min(self.T, steps))
         self._next_end = int(self.end_tick.min())
         self.clipped[cols] = 0
         if self._prev.size:
@@ -341,6 +343,18 @@ class BatchedSuspension:
             term = np.where(terminated, -self.options.termination.termination_penalty * remaining, 0.0)
         liftoff = lift_hit * -self._lift_pen if self._lift_pen > 0 else self._zero_f
         return terminated, {"liftoff": liftoff, "termination": term}
+
+    def episode_metrics(self, i: int) -> dict[str, float]:
+        """Metrics of vehicle ``i``'s current episode over the steps taken so far (those of the
+        episode that just ended, until the next reset)."""
+        if self.draws[i] is None:
+            raise ValueError("no episode yet: call reset() first")
+        if self.tick == self.first_tick[i]:
+            raise ValueError("no step taken in this episode yet: the metrics need at least one")
+        idx = np.array([i])
+        m = self.records.metrics(idx, self.first_tick[idx], self.tick, self.asm, self.static_loads,
+                                 self.dt, self.clipped)
+        return {k: float(v[0]) for k, v in m.items()}
 
     def signals(self, cols) -> dict[str, np.ndarray]:
         """Recorded end-of-step signals of the current episodes of vehicles ``cols`` (sharing a

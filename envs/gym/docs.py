@@ -42,12 +42,16 @@ COMMON = r"""
       the vehicle's ``bump_stop`` clearance or the env default) when ``termination.travel`` is
       ``"terminate"`` (default); tyre lift-off (load ratio <= -1) when ``termination.liftoff``
       is ``"terminate"`` (default ``"penalize"``).
-    - Truncation: after ``episode_length`` (default 10 s = 1000 steps). The registered
-      ``max_episode_steps`` is 1000, so :func:`gymnasium.make` adds an agreeing ``TimeLimit``;
-      when changing ``episode_length`` pass the matching ``max_episode_steps`` too.
+    - Truncation: after ``episode_length`` (default 10 s = 1000 steps), or earlier at the
+      limit of a ``gymnasium.wrappers.TimeLimit`` around the env (the registered
+      ``max_episode_steps`` is 1000; ``gymnasium.make(..., max_episode_steps=50)`` or a
+      hand-made ``TimeLimit(env, 50)``): the env finds that wrapper at ``reset`` and ends the
+      episode at its limit itself.
 
-    At the last step ``info["episode_metrics"]`` holds a_w RMS, VDV, RMS tyre-load ratio, max
-    travel, actuator energy and more (see :mod:`suspension_gym.envs.gym.metrics`).
+    At every episode end, whoever ends it, ``info["episode_metrics"]`` holds a_w RMS, VDV, RMS
+    tyre-load ratio, max travel, actuator energy and more (see
+    :mod:`suspension_gym.envs.gym.metrics`). After an end by another wrapper, or mid-episode,
+    ``env.unwrapped.episode_metrics()`` computes them over the steps taken so far.
 
     ## Arguments
 
