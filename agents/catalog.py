@@ -11,7 +11,10 @@ name                               policy
 ``skyhook`` / ``groundhook`` /     hook laws with tuned gains (strut damping tuned too)
 ``hybrid``
 ``lqr``                            sampled-data LQR of the env's objective (clipped to the
-                                   actuator: force limit or semi-active dissipativity)
+                                   actuator: force limit or semi-active dissipativity); optimal
+                                   for the linear, unconstrained problem without road preview
+``lqr-preview``                    sampled-data preview LQR of the env's objective, road 0.25 s
+                                   ahead (``preview_times``, :mod:`.preview`), force clipped
 a run directory / ``model.zip``    a trained agent (:func:`~.learned.load_agent`)
 ``shipped``                        the agents shipped for this env id (``agents/models``)
 =================================  ===========================================================
@@ -26,7 +29,7 @@ from typing import Any
 from .policy import Policy, passive_policy
 
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
-             "skyhook", "groundhook", "hybrid", "lqr")
+             "skyhook", "groundhook", "hybrid", "lqr", "lqr-preview")
 """Baseline names accepted by :func:`make_policy`."""
 _TARGETS = {"optimised-passive": "reward", "optimised-passive-comfort": "comfort",
             "optimised-passive-road-holding": "road_holding"}
@@ -70,6 +73,11 @@ def make_policy(name: str, env_id: str, env_kwargs: Mapping[str, Any] | None = N
         return [tune_hook(env_id, name, env_kwargs)]
     if name == "lqr":
         return [LQRPolicy()]
+    if name == "lqr-preview":
+        from .preview import PREVIEW_HORIZON, LQRPreviewPolicy
+
+        dt = float((env_kwargs or {}).get("dt", 0.01))
+        return [LQRPreviewPolicy(horizon=dt * max(1, round(PREVIEW_HORIZON / dt)), dt=dt)]
     if name == "shipped":
         runs = shipped_agents(env_id)
         if not runs:

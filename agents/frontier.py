@@ -338,6 +338,11 @@ def plot(report: Mapping[str, Any], path) -> Any:
               "tiny_effort": ("C3--", f"LQR frontier (effort weight x {TINY_EFFORT:g})")}
     for name, f in report["frontiers"].items():
         ax.plot(f["tire_load_rms"], f["a_w_rms"], styles[name][0], lw=1.3, label=styles[name][1])
+    for k, (T, h) in enumerate(report.get("preview", {}).get("horizons", {}).items()):
+        if float(T) > 0:  # preview frontiers (env effort weight), beside the no-preview one
+            f = h["frontier"]
+            ax.plot(f["tire_load_rms"], f["a_w_rms"], f"C{k + 3}-.", lw=1.1,
+                    label=f"preview LQR frontier, T = {T} s")
     env_pt = report["frontiers"]["env_effort"]["env_point"]
     ax.plot(env_pt["tire_load_rms"], env_pt["a_w_rms"], "C0*", ms=11, label="LQR of the env reward")
     for (name, pt), m in zip([("nominal", p["nominal"]), *p["optima"].items()], "osD^"):
@@ -366,6 +371,9 @@ model and the force actuator."""
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", default="suspension_gym/QuarterCar-v0", help="environment id")
     parser.add_argument("--out", default=None, help="output folder (nothing written without it)")
+    parser.add_argument("--preview", type=float, nargs="+", default=None, metavar="T",
+                        help="also the frontiers of preview controllers seeing the road T seconds "
+                             "ahead (multiples of the control step), free and under RMS limits")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -376,6 +384,11 @@ def run(args: argparse.Namespace) -> int:
 
     report = frontier_report(args.env)
     print(format_table(report))
+    if args.preview:
+        from .preview_frontier import format_preview_table, preview_report
+
+        report["preview"] = preview_report(args.env, args.preview, curve=report["passive"])
+        print(format_preview_table(report["preview"]))
     if args.out:
         out = Path(args.out)
         write_json_atomic(out / "frontier.json", report)

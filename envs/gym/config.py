@@ -221,6 +221,7 @@ class EnvOptions:
     actuator: ActuatorConfig = field(default_factory=ActuatorConfig)
     observations: tuple[str, ...] = ()
     preview: tuple[float, ...] = ()
+    preview_times: tuple[float, ...] = ()
     full_state: bool = False
     sensor_noise: tuple[tuple[str, float], ...] = ()
     sensor_delay: float = 0.0
@@ -328,6 +329,9 @@ def parse_options(defaults: EnvDefaults, kwargs: Mapping[str, Any]) -> EnvOption
     preview = tuple(float(d) for d in (kw.get("preview") or ()))
     if any(not (math.isfinite(d) and 0 < d <= 50) for d in preview):
         raise ValueError(f"preview distances must be in (0, 50] m, got {preview!r}")
+    preview_times = tuple(float(t) for t in (kw.get("preview_times") or ()))
+    if any(not (math.isfinite(t) and 0 < t <= 5) for t in preview_times):
+        raise ValueError(f"preview_times must be in (0, 5] s, got {preview_times!r}")
     noise = kw.get("sensor_noise") or {}
     if not isinstance(noise, Mapping):
         raise ValueError(f"sensor_noise must be a mapping of observation name -> std, got {noise!r}")
@@ -346,7 +350,8 @@ def parse_options(defaults: EnvDefaults, kwargs: Mapping[str, Any]) -> EnvOption
     return EnvOptions(
         vehicle=kw.get("vehicle", defaults.vehicle), effects=kw.get("effects"), road=_road(kw.get("road")),
         dt=dt, substeps=substeps, episode_length=episode_length, reward=reward, actuator=actuator,
-        observations=observations, preview=preview, full_state=bool(kw.get("full_state", False)),
+        observations=observations, preview=preview, preview_times=preview_times,
+        full_state=bool(kw.get("full_state", False)),
         sensor_noise=tuple((str(k), float(v)) for k, v in noise.items()), sensor_delay=float(delay),
         termination=termination,
         domain_randomization=tuple(ranges),

@@ -25,10 +25,11 @@ import numpy as np
 from .assembly import assemble, make_simulator, randomized_vehicle
 from .config import EnvDefaults, EnvOptions
 from .episode_roads import GRID, EpisodeRoad, EpisodeRoads
-from .layout import TERMS, build_layout
+from .layout import build_layout
 from .plant import LinearPlant, SimulatorPlant, equilibrium_map, initial_block, matmul_columns
 from .records import EpisodeRecords
 from .road_ring import RoadRing
+from .task import PENALTIES, TERMS, build_task
 
 
 @dataclass(slots=True)
@@ -72,8 +73,10 @@ class BatchedSuspension:
         self.options = options
         self.defaults = defaults
         asm = self.asm = assemble(defaults, options)
+        self.task = build_task(asm, options)
+        """The reward and termination (:class:`~.task.Task`)."""
         sim = asm.sim
-        lay = self.layout = build_layout(asm, options, render)
+        lay = self.layout = build_layout(asm, self.task, options, render)
         self.T = options.episode_steps
         self.dt = options.dt
         self.na = asm.model.n_actuators
@@ -85,7 +88,9 @@ class BatchedSuspension:
         # The lifted map interpolates the front road between its grid points itself.
         front_rate = GRID if linear and sim.substeps % GRID == 0 else 1  # EpisodeRoads may lower it
         self.roads = EpisodeRoads(options.road, asm.model.road_offsets, sim.h, sim.substeps, self.T,
-                                  max(options.preview, default=0.0), front_rate)
+                                  max(max(options.preview, default=0.0),
+                                      max(options.preview_times, default=0.0) * options.road.speed[0]),
+                                  front_rate)
         self.ring = RoadRing(n, sim.substeps, self.roads.samples, self.roads.lookahead, self.roads.rates)
         self.semi = asm.damping_range is not None
         per_vehicle = bool(options.domain_randomization)
@@ -98,11 +103,7 @@ class BatchedSuspension:
             self._c_lo, self._c_half = lo, 0.5 * (hi - lo)
             self._vel_rows = lay.rows("susp_vel", asm.corners)
         self._term_w = lay.term_weights
-        term = options.termination
-        self._travel_stop = term.travel == "terminate"
-        self._lift_stop = term.liftoff == "terminate"
-        self._lift_pen = 0.0 if self._lift_stop else term.liftoff_penalty
-        self.term_names = (*TERMS, "liftoff", "termination")
+        self.term_names = (*TERMS, *PENALTIES)
         self.records = EpisodeRecords(lay, n, self.T)
         self.trec = self.records.rows
         """Rows of the per-tick rings (records, sensor noise): one episode and its autoreset."""
@@ -128,8 +129,10 @@ class BatchedSuspension:
         k = lay.obs_rows.size
         self._low_1d, self._high_1d = self._low_col[:k, 0], self._high_col[:k, 0]
         self._obs_buf = np.empty((self.n_obs, n))
-        # Preview: per vehicle, ring offset (whole samples) and fraction of each distance.
-        self._prev = np.asarray(options.preview, dtype=float)
+        # Preview: per vehicle, ring offset (whole samples) and fraction of each distance;
+        # distances [m] first, then the times [s] (distance = time * the episode's speed).
+        self._prev = np.asarray((*options.preview, *options.preview_times), dtype=float)
+        self._prev_timed = np.arange(self._prev.size) >= len(options.preview)
         self._prev_i = np.zeros((self._prev.size, n), dtype=np.int64)
         self._prev_t = np.zeros((self._prev.size, n))
         self._q0 = self.ring.rates[0]
@@ -189,7 +192,8 @@ class BatchedSuspension:
         self.clipped[cols] = 0
         if self._prev.size:
             # Distances in channel-0 samples (the front road, one every q0 physics steps).
-            off = self._prev[:, None] / (speeds[None, :] * self.asm.sim.h * self._q0)
+            dist = np.where(self._prev_timed[:, None], self._prev[:, None] * speeds[None, :], self._prev[:, None])
+            off = dist / (speeds[None, :] * self.asm.sim.h * self._q0)
             whole = np.floor(off)
             self._prev_i[:, cols] = whole.astype(np.int64)
             self._prev_t[:, cols] = off - whole
@@ -328,21 +332,14 @@ class BatchedSuspension:
         return StepResult(obs, reward, terminated, truncated, quad, penalties, clipped, metrics, idx)
 
     def _limits(self, out: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Termination flags and penalties once some vehicle reached a travel or lift-off limit."""
-        lay = self.layout
+        """Termination flags and penalties once some vehicle reached a travel or lift-off limit
+        (the rules are the task's, :meth:`~.task.Task.end`)."""
+        lay, task = self.layout, self.task
         lift = out[lay.travel.stop:lay.limits.stop]
         lift_hit = (lift.max(axis=0) if lift.shape[0] > 1 else lift[0]) > 1.0
-        terminated = self._false
-        if self._travel_stop:
-            terminated = out[lay.travel].max(axis=0) > 1.0
-        if self._lift_stop:
-            terminated = terminated | lift_hit
-        term = self._zero_f
-        if terminated.any():
-            remaining = self.T - (self.tick - self.first_tick)
-            term = np.where(terminated, -self.options.termination.termination_penalty * remaining, 0.0)
-        liftoff = lift_hit * -self._lift_pen if self._lift_pen > 0 else self._zero_f
-        return terminated, {"liftoff": liftoff, "termination": term}
+        travel_hit = out[lay.travel].max(axis=0) > 1.0 if task.travel_terminates else None
+        remaining = self.T - (self.tick - self.first_tick)
+        return task.end(travel_hit, lift_hit, remaining, self._zero_f, self._false)
 
     def episode_metrics(self, i: int) -> dict[str, float]:
         """Metrics of vehicle ``i``'s current episode over the steps taken so far (those of the

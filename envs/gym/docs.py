@@ -78,6 +78,10 @@ COMMON = r"""
     - ``observations`` (see above): simulator outputs, road inputs (``road``...) or ``speed``.
     - ``preview`` (``()``): road look-ahead distances [m]; each element is the elevation there
       minus the elevation under the front wheel.
+    - ``preview_times`` (``()``): road look-ahead times [s], elements ``preview_<t>s`` [m]: the
+      elevation ``t`` seconds ahead at the episode's speed (``speed * t`` metres) minus the
+      elevation under the front wheel; ``(dt, 2 dt, ..., T)`` is what the ``lqr-preview``
+      baseline reads (one sample per control step whatever the speed).
     - ``full_state`` (``False``): append every simulator state ``x_<state>`` (plant, mounts,
       actuator lag, Wk filter) and the road under each wheel.
     - ``sensor_noise`` (``None``): ``{observation: std}``, Gaussian, in the element's unit.

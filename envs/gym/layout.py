@@ -224,7 +224,8 @@ def build_layout(asm: Assembly, options: EnvOptions, render: bool = False) -> La
         rows += [{gr + k: 1.0} for k in range(nr)]
     extra = slice(limits.stop, len(rows))
     names += [f"preview_{d:g}m" for d in options.preview]
-    units += ["m"] * len(options.preview)
+    names += [f"preview_{t:g}s" for t in options.preview_times]
+    units += ["m"] * (len(options.preview) + len(options.preview_times))
 
     G = np.zeros((len(rows), nx + ny + nr + 2))
     for i, terms in enumerate(rows):

@@ -46,7 +46,8 @@ _QUARTER_TABLES = r"""
     ``wheel_disp``, ``tire_defl``, ``tire_force`` [N], ``tire_load_ratio`` [-],
     ``actuator_force`` [N], ``body_acc_w`` [m/s^2], ...), ``road`` [m] and ``speed`` [m/s];
     ``preview=(d, ...)`` appends ``preview_<d>m`` [m] (road at ``d`` metres ahead minus the
-    road under the wheel); ``full_state=True`` appends every simulator state ``x_<name>``
+    road under the wheel), ``preview_times=(t, ...)`` appends ``preview_<t>s`` [m] (the road
+    ``t`` seconds ahead at the episode's speed); ``full_state=True`` appends every simulator state ``x_<name>``
     (displacements [m] from static equilibrium, rates [m/s], the 8 Wk filter states [m/s^2])
     and ``road``.
 """
