@@ -92,13 +92,15 @@ class LQRPolicy(FullStatePolicy):
 
     def _bind(self, env: Any) -> None:
         core = envtools.core_of(env)
-        key = (id(core.asm.sim.system), core.layout.G.tobytes())
+        task = core.task
+        objective = task.quadratic_objective()
+        key = (id(task.system), tuple(objective.outputs.items()), tuple(objective.effort))
         if key == self._key:
             return
         from ..envs.roads import ISO8608_CLASSES
 
         q = road_velocity_intensity(ISO8608_CLASSES[self.road_class], self.speed)
-        self.design = design_lqr(core.asm.sim.system, envtools.objective_of(env), q,
+        self.design = design_lqr(task.system, objective, q,
                                  dt=core.options.dt if self.method == "discrete" else None,
                                  method=self.method)
         self._key = key

@@ -2,9 +2,9 @@
 
 Controllers designed here (LQR, tuned hooks, optimised passive damping) must solve *the
 environment's* problem, so everything is taken from a constructed environment rather than
-rebuilt: the simulator's linear system (vehicle plus the ISO 2631 weighting-filter states),
-the reward rows and weights (so the LQR objective is the reward's quadratic part, term by
-term), the normalising references and the observation names of ``full_state=True``.
+rebuilt: its task (:class:`~suspension_gym.envs.gym.task.Task`: the simulator's linear
+system with the ISO 2631 weighting-filter states, the reward's quadratic objective term by
+term, the normalising references) and the observation names of ``full_state=True``.
 """
 
 from __future__ import annotations
@@ -15,12 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from .lqr import QuadraticObjective
+from ..envs.gym.task import QUADRATIC_TERMS, QuadraticObjective  # noqa: F401  (re-exported)
 
 MERGED = ("reward", "termination", "actuator", "road")
 """Option groups whose fields merge (a dataclass value is turned into its fields)."""
-QUADRATIC_TERMS = ("comfort", "road_holding", "effort")
-"""Reward terms that are quadratic in the simulator outputs (the travel term is not)."""
 
 
 def make_env(env_id: str, num_envs: int | None = None, **kwargs: Any):
@@ -50,40 +48,27 @@ def core_of(env: Any):
     raise ValueError(f"{type(env).__name__} is not a suspension_gym environment")
 
 
-def system_of(env: Any):
-    """The simulator's linear system (``Simulator.system``: plant then weighting filters)."""
-    return core_of(env).asm.sim.system
+def task_of(env: Any):
+    """The env's :class:`~suspension_gym.envs.gym.task.Task` (reward, scales, termination)."""
+    return core_of(env).task
+
+
+def system_of(env: Any, params=None):
+    """The simulator's linear system (plant then weighting filters), or that of the env's
+    vehicle with parameters ``params`` (:meth:`~suspension_gym.envs.gym.task.Task.linear_system`)."""
+    return task_of(env).linear_system(params)
 
 
 def reward_refs(env: Any) -> dict[str, float]:
     """The normalisers the env resolved: ``{"comfort_ref": m/s^2, "road_holding_ref": -}``."""
-    asm = core_of(env).asm
-    return {"comfort_ref": float(asm.comfort_ref), "road_holding_ref": float(asm.road_holding_ref)}
+    task = task_of(env)
+    return {"comfort_ref": float(task.comfort_ref), "road_holding_ref": float(task.road_holding_ref)}
 
 
 def objective_of(env: Any) -> QuadraticObjective:
-    """The quadratic part of the env's per-step cost (minus the reward) as output weights.
-
-    Read off the environment's own reward rows: each cost row is ``coef * y_o`` and enters
-    with weight ``w``, so output ``o`` gets ``w * coef^2`` [1/unit^2]. The travel penalty
-    (zero until the last ``travel_margin`` of the travel) and the termination and lift-off
-    penalties are not quadratic and are left out.
-    """
-    from ..envs.gym.layout import TERMS
-
-    core = core_of(env)
-    lay = core.layout
-    outputs = core.asm.sim.system.outputs
-    gy = lay.nx
-    rows = [TERMS.index(t) for t in QUADRATIC_TERMS]
-    weights: dict[str, float] = {}
-    for j, row in enumerate(range(lay.cost.start, lay.cost.stop)):
-        w = float(lay.term_weights[rows, j].sum())
-        coefs = lay.G[row, gy:gy + lay.ny]
-        for o in np.flatnonzero(coefs):
-            name = outputs[o]
-            weights[name] = weights.get(name, 0.0) + w * float(coefs[o]) ** 2
-    return QuadraticObjective({k: v for k, v in weights.items() if v > 0}, [0.0] * core.na)
+    """The quadratic part of the env's per-step cost (minus the reward) as output weights
+    (:meth:`~suspension_gym.envs.gym.task.Task.quadratic_objective`)."""
+    return task_of(env).quadratic_objective()
 
 
 def state_indices(env: Any) -> tuple[np.ndarray, np.ndarray]:

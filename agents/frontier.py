@@ -144,18 +144,17 @@ def passive_curve(env_id: str, env_kwargs: Mapping[str, Any] | None = None,
     the best common factor for each, found by a bounded scalar search on this problem),
     with the design road (``road_class``, ``speed`` [m/s], ``q`` [m^2/s], ``dt`` [s]).
     """
-    from ..envs.gym.assembly import make_simulator
     from .passive import damping_fields
 
     setup = _setup(env_id, env_kwargs)
     core = envtools.core_of(setup.env)
-    vehicle, options = core.asm.vehicle, core.options
+    vehicle = core.asm.vehicle
     fields = damping_fields(vehicle.params)
     nominal = np.array([getattr(vehicle.params, f) for f in fields], dtype=float)
 
     def at(factor: float) -> dict[str, float]:
         params = vehicle.params.replace(**dict(zip(fields, (nominal * factor).tolist())))
-        system = make_simulator(vehicle.replace(params=params), options).system
+        system = envtools.system_of(setup.env, params)
         return {"factor": float(factor), "damping": float(np.mean(nominal * factor)),
                 **_point(_problem(system, setup), setup, None)}
 

@@ -1,13 +1,16 @@
 """LQR for the environments' quadratic objective: the bound a learned agent is measured against.
 
-The plant is the simulator's own linear system (vehicle states followed by the ISO 2631
-weighting-filter states, :attr:`Simulator.system`, inputs ``[road..., road_rate...,
-actuator_command...]``), never a second model. It is augmented with one state per road
+The objective (:class:`~suspension_gym.envs.gym.task.QuadraticObjective`) and the plant come
+from the environment's task (``env.unwrapped.task.problem``). The plant is the simulator's
+own linear system (vehicle states followed by the ISO 2631 weighting-filter states,
+:attr:`Simulator.system`, inputs ``[road..., road_rate..., actuator_command...]``), never a
+second model. It is augmented with one state per road
 input, the elevation under that wheel ``r`` [m], driven by white road velocity
 ``r' = w``: an ISO 8608 road ``Gd(n) = Gd(n0) (n / n0)^-2`` seen at speed ``v`` has the
 one-sided temporal elevation PSD ``Gd(n0) n0^2 v / f^2``, so its velocity is white with
 one-sided PSD ``4 pi^2 Gd(n0) n0^2 v`` [(m/s)^2/Hz], i.e. ``E[w(t) w(t+tau)] = q delta(tau)``
-with ``q = 2 pi^2 Gd(n0) n0^2 v`` [m^2/s] (:func:`road_velocity_intensity`).
+with ``q = 2 pi^2 Gd(n0) n0^2 v`` [m^2/s]
+(:func:`~suspension_gym.envs.roads.iso8608.road_velocity_intensity`).
 
 Raising every wheel and the road by the same constant changes no force, so the augmented
 system has one uncontrollable, cost-free integrator per road input (the static offsets
@@ -27,7 +30,6 @@ Two designs:
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,46 +42,12 @@ from scipy.linalg import (
     solve_discrete_lyapunov,
 )
 
+from ..envs.gym.task import QuadraticObjective
 from ..envs.physics.statespace import StateSpace
+from ..envs.roads.iso8608 import ISO8608_N0, road_velocity_intensity
 
-ISO8608_N0 = 0.1
-"""ISO 8608 reference spatial frequency n0 [cycles/m]."""
-
-
-def road_velocity_intensity(gd_n0: float, speed: float, n0: float = ISO8608_N0) -> float:
-    """Intensity ``q`` [m^2/s] of the white road velocity under one wheel.
-
-    ``q = 2 pi^2 Gd(n0) n0^2 v``: half of the one-sided PSD ``4 pi^2 Gd(n0) n0^2 v``
-    [(m/s)^2/Hz] (see the module docstring). ``gd_n0`` is the class value [m^3] (e.g.
-    256e-6 for class C), ``speed`` in m/s.
-    """
-    if not (gd_n0 > 0 and speed > 0):
-        raise ValueError(f"gd_n0 and speed must be positive, got {gd_n0!r}, {speed!r}")
-    return 2.0 * np.pi ** 2 * gd_n0 * n0 ** 2 * speed
-
-
-@dataclass(frozen=True)
-class QuadraticObjective:
-    """Per-step cost ``sum_o w_o y_o^2 + sum_a e_a u_a^2`` (the negative reward).
-
-    ``outputs`` maps a system output name to its weight [1/unit^2] (the reward weight
-    divided by the square of the term's normalising scale); ``effort`` holds one weight
-    [1/N^2] per actuator command.
-    """
-
-    outputs: Mapping[str, float]
-    effort: Sequence[float]
-
-    def matrices(self, system: StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Selection ``C_z`` (rows of the named outputs), weights ``W`` and ``R_u``."""
-        names = list(self.outputs)
-        missing = [n for n in names if n not in system.outputs]
-        if missing:
-            raise ValueError(f"objective outputs {missing} not in the system; have {system.outputs}")
-        rows = np.array([system.outputs.index(n) for n in names], dtype=int)
-        W = np.diag([float(self.outputs[n]) for n in names])
-        return rows, W, np.diag(np.asarray(self.effort, dtype=float))
-
+__all__ = ["ISO8608_N0", "Augmented", "LQRDesign", "QuadraticObjective", "SampledProblem", "augment",
+           "design_lqr", "expected_cost", "road_velocity_intensity"]
 
 @dataclass(frozen=True, eq=False)
 class Augmented:

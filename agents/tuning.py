@@ -48,11 +48,10 @@ def frf_target_cost(env: Any, target: str):
     comfort signals); ``"road_holding"``: RMS dynamic tyre-load ratio (RMS over tyres).
     Classes weigh equally; speeds by Gauss-Legendre quadrature over the uniform range.
     """
-    from ..envs.gym.assembly import make_simulator
     from ..envs.roads import iso8608_psd
 
     core = envtools.core_of(env)
-    asm, options = core.asm, core.options
+    asm = core.asm
     classes, (v_lo, v_hi) = envtools.road_distribution(env)
     if not classes:
         raise ValueError("the frequency-domain cost needs an ISO 8608 road distribution")
@@ -69,7 +68,7 @@ def frf_target_cost(env: Any, target: str):
     offsets = asm.model.road_offsets
 
     def cost(params) -> float:
-        system = make_simulator(asm.vehicle.replace(params=params), options).system
+        system = envtools.system_of(env, params)
         total = 0.0
         for cls in classes:
             psd = lambda n, c=cls: iso8608_psd(n, c)  # noqa: E731

@@ -1,46 +1,30 @@
 """Assemble what an environment simulates: vehicle + effects + actuator -> model -> Simulator.
 
-The ISO 2631 weighting filters are carried as continuous-time states of the
+The ISO 2631 weighting filters (:func:`~suspension_gym.envs.sim.weighting.weighting_filter`)
+are carried as continuous-time states of the
 :class:`~suspension_gym.envs.sim.simulator.Simulator` (``weightings=``), so the weighted
-accelerations of the reward are exact state outputs, not post-processed signals.
+accelerations of the reward are exact state outputs, not post-processed signals. What the
+environment rewards and stops on is in :mod:`.task`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..comfort import weighting_state_space
 from ..config import Vehicle, load_vehicle
 from ..physics.effects import ActuatorLag, ActuatorLimits, Effects
 from ..physics.network import VehicleModel
-from ..physics.statespace import StateSpace
-from ..roads import iso8608_psd
 from ..sim.simulator import Simulator
+from ..sim.weighting import weighted_name, weighting_filter
 from .config import EnvDefaults, EnvOptions
-
-REFERENCE_ROAD = ("C", 20.0)
-"""ISO 8608 class and speed [m/s] on which the passive vehicle defines the reward scales."""
+from .task import REFERENCE_ROAD, passive_reference, travel_limits  # noqa: F401  (moved to .task)
 
 _DAMPING_FIELDS = {"quarter_car": ("damping",), "in_wheel_quarter_car": ("damping",),
                    "half_car": ("front_damping", "rear_damping")}
-
-
-def weighting_filter(name: str) -> StateSpace:
-    """The comfort module's continuous-time weighting ``name`` as a named :class:`StateSpace`."""
-    w = weighting_state_space(name)
-    states = tuple(f"{w.weighting}_{i}" for i in range(w.n_states))
-    return StateSpace(np.array(w.A), np.array(w.B), np.array(w.C), np.array(w.D), states,
-                      ("acc",), ("acc_w",))
-
-
-def weighted_name(signal: str) -> str:
-    """Output name of the weighted version of acceleration output ``signal``."""
-    return f"{signal}_w"
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,8 +45,6 @@ class Assembly:
     """(compression, rebound) travel to the bump stops [m]."""
     damping_range: np.ndarray | None
     """(n_actuators, 2) semi-active damping range [N s/m], or None."""
-    comfort_ref: float
-    road_holding_ref: float
     fast: bool
     """True when one lifted linear map per step is exact (see :mod:`.plant`)."""
 
@@ -105,36 +87,6 @@ def make_simulator(vehicle: Vehicle, options: EnvOptions, substeps: int | None =
     return Simulator(model, options.dt, substeps=substeps or options.substeps, weightings=weightings)
 
 
-@functools.lru_cache(maxsize=64)
-def passive_reference(nominal: Vehicle, weighting: str, signals: tuple[str, ...]
-                      ) -> tuple[float, float]:
-    """(RMS a_w [m/s^2], RMS tyre-load ratio [-]) of ``nominal`` on :data:`REFERENCE_ROAD`.
-
-    From the linear model's frequency response and the ISO 8608 PSD over its 0.011-2.83
-    cycles/m band; the rear wheel sees the front road delayed by ``wheelbase / speed``.
-    Averages of squares over the comfort signals and over the tyres.
-    """
-    road_class, speed = REFERENCE_ROAD
-    filt = weighting_filter(weighting)
-    model = nominal.build()
-    ss = model.state_space()
-    for s in signals:
-        ss = ss.series_filter(s, filt, weighted_name(s))
-    suffix = ("_front", "_rear") if model.n_road == 2 else ("",)
-    outputs = [weighted_name(s) for s in signals] + [f"tire_load_ratio{c}" for c in suffix]
-    f = np.geomspace(0.011 * speed, 2.83 * speed, 600)
-    frf = ss.select(outputs=outputs).road_frf(f)
-    psd = iso8608_psd(f / speed, road_class) / speed
-    ms = {}
-    for out in outputs:
-        h = sum(frf[f"{out}/{r}"] * np.exp(2j * np.pi * f * off / speed)
-                for r, off in zip(model.road_inputs, model.road_offsets))
-        ms[out] = float(np.trapezoid(np.abs(h) ** 2 * psd, f))
-    comfort = math.sqrt(np.mean([ms[weighted_name(s)] for s in signals]))
-    tyre = math.sqrt(np.mean([ms[f"tire_load_ratio{c}"] for c in suffix]))
-    return comfort, tyre
-
-
 def assemble(defaults: EnvDefaults, options: EnvOptions) -> Assembly:
     """Resolve vehicle, effects, actuator, weighting and limits of an environment."""
     nominal = load_vehicle(options.vehicle)
@@ -148,14 +100,7 @@ def assemble(defaults: EnvDefaults, options: EnvOptions) -> Assembly:
     sim = make_simulator(vehicle, options, substeps)
     model = sim.model
     corners = ("_front", "_rear") if model.n_road == 2 else ("",)
-    term = options.termination
-    bump = vehicle.effects.bump_stop
-    if term.travel_limit is not None:
-        limits = (term.travel_limit, term.rebound_limit or term.travel_limit)
-    elif bump is not None:
-        limits = (bump.clearance, term.rebound_limit or bump.rebound_clearance)
-    else:
-        limits = (defaults.travel_limit, term.rebound_limit or defaults.travel_limit)
+    limits = travel_limits(vehicle, options.termination, defaults.travel_limit)
     damping_range = None
     if options.actuator.type == "semi_active":
         passive = np.array([getattr(nominal.params, f) for f in _DAMPING_FIELDS[nominal.model]])
@@ -165,15 +110,10 @@ def assemble(defaults: EnvDefaults, options: EnvOptions) -> Assembly:
                                   passive * 2.5 if hi is None else np.full_like(passive, hi)], axis=1)
         if np.any(damping_range[:, 0] > damping_range[:, 1]):
             raise ValueError(f"semi-active damping range {damping_range.tolist()} is empty")
-    rw = options.reward
-    c_ref, t_ref = (rw.comfort_ref, rw.road_holding_ref)
-    if c_ref is None or t_ref is None:
-        auto = passive_reference(nominal, rw.weighting, rw.comfort_signals)
-        c_ref = c_ref or auto[0]
-        t_ref = t_ref or auto[1]
     force = options.actuator.max_force if damping_range is None else None
-    return Assembly(nominal, vehicle, model, sim, tuple(weighted_name(s) for s in rw.comfort_signals),
-                    corners, limits, damping_range, c_ref, t_ref, lifted_map_exact(sim, force))
+    comfort = tuple(weighted_name(s) for s in options.reward.comfort_signals)
+    return Assembly(nominal, vehicle, model, sim, comfort, corners, limits, damping_range,
+                    lifted_map_exact(sim, force))
 
 
 # --- domain randomisation ----------------------------------------------------------------

@@ -78,6 +78,13 @@ class CoreDescription:
         """The validated keywords (:class:`~suspension_gym.envs.gym.config.EnvOptions`)."""
         return self.core.options
 
+    @property
+    def task(self):
+        """Reward terms, their scales and the termination rules (:class:`~.task.Task`); its
+        :meth:`~.task.Task.quadratic_objective` and :attr:`~.task.Task.problem` are the
+        objective and the linear system that model-based controllers design for."""
+        return self.core.task
+
 
 class SuspensionEnv(CoreDescription, gym.Env[np.ndarray, np.ndarray]):
     """Base of the suspension environments; see the registered subclasses for documentation."""

@@ -18,13 +18,12 @@ import numpy as np
 
 from .assembly import Assembly
 from .config import EnvOptions
+from .task import TERMS, Task
 
 UNIT_RANGE: dict[str, float] = {"m/s^2": 500.0, "rad/s^2": 500.0, "m": 2.0, "rad": 1.5,
                                 "m/s": 50.0, "rad/s": 50.0, "N": 1e6, "-": 100.0}
 """Sensor range (+-) per unit; observations are clipped to it, so spaces are bounded."""
 
-TERMS: tuple[str, ...] = ("comfort", "road_holding", "effort", "travel")
-"""Quadratic reward terms, in the row order of :attr:`Layout.term_weights`."""
 
 
 def output_unit(name: str) -> str:
@@ -122,8 +121,11 @@ class Layout:
         return np.where(np.array(self.obs_units) == "speed", 0.0, -self.obs_high).astype(np.float32)
 
 
-def build_layout(asm: Assembly, options: EnvOptions, render: bool = False) -> Layout:
-    """Rows for the observation, reward, termination and episode-metric signals of ``asm``."""
+def build_layout(asm: Assembly, task: Task, options: EnvOptions, render: bool = False) -> Layout:
+    """Rows for the observation, reward, termination and episode-metric signals of ``asm``.
+
+    The reward's signals, weights and travel ramps come from ``task``; this only places them.
+    """
     sim, model = asm.sim, asm.model
     outs, states = sim.output_names, sim.system.states
     nx, ny, nr = sim.n_states, len(outs), model.n_road
@@ -135,10 +137,9 @@ def build_layout(asm: Assembly, options: EnvOptions, render: bool = False) -> La
             raise ValueError(f"unknown signal {name!r}; valid: {[*outs, *model.road_inputs, 'speed']}")
         return gy + outs.index(name)
 
-    rw, corners = options.reward, asm.corners
-    comfort = list(asm.comfort_outputs)
-    signals = {"cost": comfort + [f"tire_load_ratio{c}" for c in corners]
-               + [f"actuator_force{c}" for c in corners],
+    corners = asm.corners
+    quadratic = task.quadratic_weights()
+    signals = {"cost": [name for _, name, _ in quadratic],
                "other": [f"tire_force{c}" for c in corners] + [f"susp_defl{c}" for c in corners]
                + [f"susp_vel{c}" for c in corners]}
     recorded = signals["cost"] + signals["other"]
@@ -183,13 +184,11 @@ def build_layout(asm: Assembly, options: EnvOptions, render: bool = False) -> La
     cost_start = len(rows)
     rows += [{y(n): 1.0} for n in signals["cost"]]
     rec = slice(rec_start, len(rows))
-    m = rw.travel_margin
-    comp, reb = asm.travel_limits
     travel_start = len(rows)
+    ramps = task.travel_ramps()
     for c in corners:
         d = y(f"susp_defl{c}")
-        rows.append({d: 1.0 / (m * reb), g_one: -(1.0 - m) / m})
-        rows.append({d: -1.0 / (m * comp), g_one: -(1.0 - m) / m})
+        rows += [{d: slope, g_one: offset} for slope, offset in ramps]
     travel = slice(travel_start, len(rows))
     # Lift-off rows -tlr + eps: with the travel ramps they form one block that exceeds 1
     # exactly when a limit is reached, so a single max() tells whether anything happened.
@@ -201,14 +200,9 @@ def build_layout(asm: Assembly, options: EnvOptions, render: bool = False) -> La
     where = dict(zip(recorded, rec_rows))
     obs_rows = [where[r] if isinstance(r, str) else r for r in obs_rows]
 
-    # Weights of the squared cost rows, normalisations folded in.
-    n_c, n_k, n_a = len(comfort), len(corners), model.n_actuators
-    # Semi-active forces are scaled by the largest damping at 1 m/s (effort weight 0 by default).
-    f_max = options.actuator.max_force if asm.damping_range is None else float(asm.damping_range.max())
-    weights = [(0, rw.comfort / (n_c * asm.comfort_ref ** 2))] * n_c
-    weights += [(1, rw.road_holding / (n_k * asm.road_holding_ref ** 2))] * n_k
-    weights += [(2, rw.effort / (n_a * f_max ** 2))] * n_a
-    weights += [(3, rw.travel / n_k)] * (2 * n_k)
+    # Weights of the squared cost rows (the task's, normalisations folded in).
+    weights = [(TERMS.index(term), w) for term, _, w in quadratic]
+    weights += [(TERMS.index("travel"), task.travel_weight)] * (2 * len(corners))
     cost = slice(cost_start, travel.stop)
     term_weights = np.zeros((len(TERMS) + 1, cost.stop - cost.start))
     for j, (t, w) in enumerate(weights):

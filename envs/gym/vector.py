@@ -22,8 +22,8 @@ from .config import EnvDefaults, parse_options
 from .core import BatchedSuspension, StepResult
 from .episode_roads import EpisodeRoad
 from .half_car import HALF_CAR
-from .layout import TERMS
 from .quarter_car import IN_WHEEL, QUARTER_CAR
+from .task import TERMS
 
 
 class SuspensionVectorEnv(CoreDescription, VectorEnv):

@@ -13,6 +13,7 @@ from .iso8608 import (
     ISO8608_N0,
     iso8608_psd,
     iso8608_road,
+    road_velocity_intensity,
     shaping_filter_psd,
     shaping_filter_road,
 )
@@ -59,6 +60,7 @@ __all__ = [
     "iso8608_road",
     "load_profile_csv",
     "road_from_spec",
+    "road_velocity_intensity",
     "seed000_rectangular",
     "seed000_triangular",
     "seed001_cosine_depression",

@@ -30,6 +30,7 @@ __all__ = [
     "ISO8608_N0",
     "iso8608_psd",
     "iso8608_road",
+    "road_velocity_intensity",
     "shaping_filter_psd",
     "shaping_filter_road",
 ]
@@ -72,6 +73,20 @@ def _check_positive(name: str, value: float) -> float:
     if not (math.isfinite(value) and value > 0):
         raise ValueError(f"{name} must be positive and finite, got {value!r}")
     return float(value)
+
+
+def road_velocity_intensity(gd_n0: float, speed: float, n0: float = ISO8608_N0) -> float:
+    """Intensity ``q`` [m^2/s] of the white road velocity of an ISO 8608 road under one wheel.
+
+    ``Gd(n) = Gd(n0) (n / n0)^-2`` seen at ``speed`` ``v`` has the one-sided temporal
+    elevation PSD ``Gd(n0) n0^2 v / f^2``, so its velocity is white with one-sided PSD
+    ``4 pi^2 Gd(n0) n0^2 v`` [(m/s)^2/Hz], i.e. ``E[w(t) w(t + tau)] = q delta(tau)`` with
+    ``q = 2 pi^2 Gd(n0) n0^2 v``. ``gd_n0`` is the class value [m^3] (e.g. 256e-6 for class
+    C, :data:`ISO8608_CLASSES`), ``speed`` in m/s, ``n0`` in cycles/m.
+    """
+    if not (gd_n0 > 0 and speed > 0):
+        raise ValueError(f"gd_n0 and speed must be positive, got {gd_n0!r}, {speed!r}")
+    return 2.0 * math.pi ** 2 * gd_n0 * n0 ** 2 * speed
 
 
 def iso8608_psd(n: np.ndarray, road_class: str) -> np.ndarray:

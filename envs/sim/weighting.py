@@ -8,6 +8,8 @@ post-filtering of sampled signals, no bilinear-transform warping).
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..comfort.weighting import weighting_state_space
 from ..physics.network import VehicleModel
 from ..physics.statespace import StateSpace
@@ -21,11 +23,20 @@ COMFORT_OUTPUTS = {
 
 
 def weighting_filter(weighting: str = "Wk") -> StateSpace:
-    """The named weighting (``Wk``, ``Wd``, ``Wk_seed001``, ``Wk_seed003``) as a SISO StateSpace."""
-    A, B, C, D = weighting_state_space(weighting)
-    n = A.shape[0]
-    return StateSpace(A, B, C, D, tuple(f"{weighting}_{i}" for i in range(n)), ("acc",),
-                      (f"acc_{weighting}",))
+    """The named weighting (``Wk``, ``Wd``, ``Wk_seed001``, ``Wk_seed003``) as a SISO StateSpace.
+
+    Input ``acc``, output ``acc_w`` (same unit), states ``<canonical name>_<i>``; the
+    environments, the simulators of the commands and the baselines all use this one.
+    """
+    w = weighting_state_space(weighting)
+    states = tuple(f"{w.weighting}_{i}" for i in range(w.n_states))
+    return StateSpace(np.array(w.A), np.array(w.B), np.array(w.C), np.array(w.D), states,
+                      ("acc",), ("acc_w",))
+
+
+def weighted_name(signal: str) -> str:
+    """Output name of the weighted version of acceleration output ``signal``."""
+    return f"{signal}_w"
 
 
 def comfort_weightings(model: VehicleModel, weighting: str = "Wk", outputs=None
@@ -33,4 +44,4 @@ def comfort_weightings(model: VehicleModel, weighting: str = "Wk", outputs=None
     """``{"<output>_w": (output, filter)}`` for the model's comfort accelerations."""
     outputs = outputs or COMFORT_OUTPUTS.get(model.name, ("body_acc",))
     filt = weighting_filter(weighting)
-    return {f"{o}_w": (o, filt) for o in outputs}
+    return {weighted_name(o): (o, filt) for o in outputs}
