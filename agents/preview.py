@@ -50,8 +50,8 @@ PREVIEW_HORIZON = 0.25
 
 
 def env_objective(env: Any) -> QuadraticObjective:
-    """The env's quadratic objective (the one place that reads it, for the preview designs)."""
-    return envtools.objective_of(env)
+    """The env's quadratic objective (:meth:`~suspension_gym.envs.gym.task.Task.quadratic_objective`)."""
+    return envtools.task_of(env).quadratic_objective()
 
 
 def preview_steps(horizon: float, dt: float) -> int:
