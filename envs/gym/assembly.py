@@ -55,8 +55,8 @@ def lifted_map_exact(sim: Simulator, max_force: float | None) -> bool:
     It holds the command over the step, so there must be no delay line, no slew limit and no
     saturation that commands can reach (``max_force`` None: semi-active, unbounded forces).
     """
-    saturates = math.isfinite(sim._max_force) and (max_force is None or max_force > sim._max_force)
-    return (sim.method == "exact" and sim.n_history == 0 and not sim._discrete_rate
+    saturates = math.isfinite(sim.max_force) and (max_force is None or max_force > sim.max_force)
+    return (sim.method == "exact" and sim.n_history == 0 and not sim.rate_limits_commands
             and not saturates)
 
 

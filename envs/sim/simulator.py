@@ -118,6 +118,56 @@ class Simulator:
         self._discrete_rate = math.isfinite(self._max_rate) and not (
             lag is not None and lag.time_constant > 0)
 
+    # --- what the environments and the diagnosis read -----------------------------------
+    @property
+    def PhiT(self) -> np.ndarray:
+        """``lifted.Phi.T`` (n_states, n_states): state transition of one control step,
+        transposed for row-major batches ``x_next = x @ PhiT + ...`` (exact path only)."""
+        return self._exact("_PhiT")
+
+    @property
+    def RT(self) -> np.ndarray:
+        """``lifted.R.T`` ((S + 1) n_road, n_states): effect of the road samples of the step
+        (sample-major, ``road.reshape(N, -1)``) on the next state (exact path only)."""
+        return self._exact("_RT")
+
+    @property
+    def UT(self) -> np.ndarray:
+        """``lifted.U.T`` (S n_act, n_states): effect of the per-substep forces [N]
+        (``seq.reshape(N, -1)``) on the next state (exact path only)."""
+        return self._exact("_UT")
+
+    @property
+    def CT(self) -> np.ndarray:
+        """``system.C.T``: outputs ``y = x @ CT + [r, r', force] @ DT``."""
+        return self._CT
+
+    @property
+    def DT(self) -> np.ndarray:
+        """``system.D.T``: feedthrough of road [m], road rate [m/s] and force [N] to the outputs."""
+        return self._DT
+
+    def _exact(self, name: str) -> np.ndarray:
+        if self.method != "exact":
+            raise ValueError(f"the lifted map exists on the exact path only (method is {self.method!r})")
+        return getattr(self, name)
+
+    @property
+    def max_force(self) -> float:
+        """Force saturation of the commands [N] (``actuator_limits``); ``inf`` when unlimited."""
+        return self._max_force
+
+    @property
+    def max_rate(self) -> float:
+        """Slew-rate limit of the force [N/s] (``actuator_limits``); ``inf`` when unlimited."""
+        return self._max_rate
+
+    @property
+    def rate_limits_commands(self) -> bool:
+        """True when the slew limit is applied to the per-substep command sequence (a finite
+        ``max_rate`` without an ``actuator_lag`` state, which otherwise limits it itself)."""
+        return self._discrete_rate
+
     # --- sizes -------------------------------------------------------------------------
     @property
     def n_states(self) -> int:
