@@ -12,6 +12,7 @@ The stepwise selection built on these fits is in :mod:`.selection`; its threshol
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -24,6 +25,8 @@ from .candidates import Candidate
 from .dataset import LogSet
 from .gap import noise_floor
 from .replay import rk4_step
+from .uncertainty import intervals
+from .variant import Variant
 
 PENALTY_J = 100.0
 """Objective returned for parameter values the model rejects or that diverge."""
@@ -53,6 +56,8 @@ class SelectionRules:
     """Function evaluations of one local fit (Jacobian evaluations excluded)."""
     joint_nfev: int = 12
     """Function evaluations of a joint refit that starts near its optimum."""
+    pair_pool: int = 4
+    """Best solo candidates whose pairs (nonlinear ones included) are fitted jointly."""
 
     def threshold(self, j_cur: float, j_noise: float, k: int) -> float:
         """Holdout improvement a candidate with ``k`` parameters must exceed."""
@@ -96,6 +101,23 @@ class Scored:
     def n_params(self) -> int:
         return sum(t.candidate.n_params for t in self.terms)
 
+    intervals: dict = field(default_factory=dict)
+    """Term name -> parameter -> 95 % confidence interval (window-clustered sandwich)."""
+    at_bound: dict = field(default_factory=dict)
+    """Term name -> parameter -> ``"lower"``/``"upper"``: fits that ended on a bound even after
+    widening it."""
+    widened: dict = field(default_factory=dict)
+    """Term name -> parameter -> the bounds after widening, where a fit was retried."""
+
+    def irrelevant(self, nominal: Vehicle) -> dict[str, str]:
+        """Terms whose values are a practical no-change, with the reason."""
+        out = {}
+        for t in self.terms:
+            why = t.candidate.irrelevance(t.values, nominal, self.intervals.get(t.name))
+            if why is not None:
+                out[t.name] = why
+        return out
+
 
 class Attributor:
     """Fits and scores explanations of the gap between ``nominal`` and the logs."""
@@ -110,18 +132,18 @@ class Attributor:
         self.evaluations = 0
 
     # --- building blocks -------------------------------------------------------------
-    def compose(self, terms: list[Term]) -> tuple[Vehicle, float]:
-        vehicle, gain = self.nominal, 1.0
+    def compose(self, terms: list[Term]) -> Variant:
+        variant = Variant(self.nominal)
         for t in terms:
-            vehicle, gain = t.candidate.apply(vehicle, gain, t.values, self.nominal)
-        return vehicle, gain
+            variant = t.candidate.apply(variant, t.values, self.nominal)
+        return variant
 
     def _step(self, terms: list[Term]) -> float | None:
         stiff = [Term(t.candidate, t.candidate.stiff_values(t.values)) for t in terms]
         try:
-            vehicle, _ = self.compose(stiff)
+            vehicle = self.compose(stiff).vehicle
         except ValueError:
-            vehicle, _ = self.compose(terms)
+            vehicle = self.compose(terms).vehicle
         if vehicle.build().is_linear:
             return None
         return rk4_step(vehicle)
@@ -129,11 +151,11 @@ class Attributor:
     def _objective(self, terms: list[Term], logset: LogSet, max_step: float | None) -> np.ndarray | None:
         self.evaluations += 1
         try:
-            vehicle, gain = self.compose(terms)
+            variant = self.compose(terms)
             # A trial far outside the step the RK4 was sized for may diverge; that is caught
             # below (non-finite residual -> penalty), so numpy's overflow warnings are noise.
             with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-                replay = logset.predict(vehicle, gain, max_step=max_step)
+                replay = logset.predict_variant(variant, max_step=max_step)
         except ValueError:
             return None
         r = logset.objective(replay)
@@ -141,22 +163,42 @@ class Attributor:
 
     def score_holdout(self, terms: list[Term], max_step: float | None = None) -> tuple[float, dict, dict]:
         """Holdout ``J``, gap and residual noise estimate of an explanation."""
-        vehicle, gain = self.compose(terms)
-        replay = self.holdout.predict(vehicle, gain, max_step=max_step)
+        replay = self.holdout.predict_variant(self.compose(terms), max_step=max_step)
         gap = self.holdout.gap(replay)
         return gap["overall"] ** 2, gap, noise_floor(self.holdout.residuals(replay), self.holdout.measured)
 
     # --- fitting -----------------------------------------------------------------------
     def fit(self, terms: list[Term], grid_for: str | None = None, free: set[str] | None = None,
-            max_nfev: int | None = None) -> Scored:
+            max_nfev: int | None = None, retries: int = 1) -> Scored:
         """Fit the parameters of ``terms`` on the fit logs, then score on the holdout logs.
 
         ``grid_for`` names a term whose coarse grid is tried as extra starts (besides the
         current values); ``free`` names the terms whose parameters are fitted (default all;
-        the others keep their values).
+        the others keep their values). A fitted value that ends on a bound is refitted with that
+        bound widened (``retries`` times at most); what stays on a bound is in ``at_bound``.
         """
-        max_nfev = self.rules.max_nfev if max_nfev is None else max_nfev
         start_evals = self.evaluations
+        scored = self._fit_once(terms, grid_for, free, max_nfev)
+        widened: dict[str, dict[str, list[float]]] = {}
+        for _ in range(retries):
+            hits = _bound_hits(scored, free)
+            if not hits:
+                break
+            new_terms = []
+            for t in scored.terms:
+                cand = t.candidate
+                for pname, side in hits.get(t.name, {}).items():
+                    spec = next(sp for sp in cand.specs if sp.name == pname).widened(side)
+                    cand = cand.with_spec(spec)
+                    widened.setdefault(t.name, {})[pname] = [spec.lower, spec.upper]
+                new_terms.append(Term(cand, dict(t.values)))
+            scored = self._fit_once(new_terms, None, free, max_nfev)
+        return dataclasses.replace(scored, at_bound=_bound_hits(scored, free), widened=widened,
+                                   evaluations=self.evaluations - start_evals)
+
+    def _fit_once(self, terms: list[Term], grid_for: str | None, free: set[str] | None,
+                  max_nfev: int | None) -> Scored:
+        max_nfev = self.rules.max_nfev if max_nfev is None else max_nfev
         terms = [Term(t.candidate, dict(t.values)) for t in terms]
         specs = [(i, s) for i, t in enumerate(terms) for s in t.candidate.specs
                  if free is None or t.name in free]
@@ -164,7 +206,7 @@ class Attributor:
         def unpack(theta: np.ndarray) -> list[Term]:
             values = [dict(t.values) for t in terms]
             for (i, s), th in zip(specs, theta):
-                values[i][s.name] = float(np.exp(th))
+                values[i][s.name] = s.from_fit(th)
             return [Term(t.candidate, v) for t, v in zip(terms, values)]
 
         starts = [terms]
@@ -185,11 +227,12 @@ class Attributor:
         # RK4 step sized once at the best start: a fixed integration error keeps the
         # objective smooth for the finite-difference Jacobian.
         max_step = self._step(best)
-        theta0 = np.array([math.log(best[i].values[s.name]) for i, s in specs])
+        theta0 = np.array([s.to_fit(best[i].values[s.name]) for i, s in specs])
         best_theta = theta0
+        ci: dict[str, dict[str, tuple[float, float]]] = {}
         if specs:
-            lo = np.array([math.log(s.lower) for _, s in specs])
-            hi = np.array([math.log(s.upper) for _, s in specs])
+            lo = np.array([s.to_fit(s.lower) for _, s in specs])
+            hi = np.array([s.to_fit(s.upper) for _, s in specs])
             terms = best
 
             def fun(theta: np.ndarray) -> np.ndarray:
@@ -202,13 +245,14 @@ class Attributor:
             if 2 * sol.cost < best_j:
                 best_theta, best_j = sol.x, 2 * float(sol.cost)
             fitted = unpack(best_theta)
+            ci = intervals(sol.jac, sol.fun, self.fit_set.window_ids, specs, sol.x,
+                           [terms[i].name for i, _ in specs])
         else:
             fitted = best
-        vehicle, gain = self.compose(fitted)
-        gap_fit = self.fit_set.gap(self.fit_set.predict(vehicle, gain, max_step=max_step))
+        variant = self.compose(fitted)
+        gap_fit = self.fit_set.gap(self.fit_set.predict_variant(variant, max_step=max_step))
         j_hold, gap_hold, noise = self.score_holdout(fitted, max_step)
-        return Scored(fitted, gap_fit["overall"] ** 2, j_hold, gap_hold, gap_fit, noise,
-                      self.evaluations - start_evals)
+        return Scored(fitted, gap_fit["overall"] ** 2, j_hold, gap_hold, gap_fit, noise, 0, intervals=ci)
 
     # --- selection helpers -------------------------------------------------------------
     def screen(self, current: Scored, pool: list[str], by_name: dict[str, Scored]) -> dict[str, float]:
@@ -224,7 +268,7 @@ class Attributor:
         for n in pool:
             solo = by_name[n].terms[0]
             values = dict(solo.values)
-            if solo.candidate.kind != "effect":
+            if solo.candidate.kind in ("parameter", "gain"):
                 values = {s.name: 1.1 * s.grid[0] for s in solo.candidate.specs}
             terms = [*current.terms, Term(solo.candidate, values)]
             r = self._objective(terms, self.fit_set, self._step(terms))
@@ -241,3 +285,16 @@ class Attributor:
         if self.progress is not None:
             self.progress.set_postfix_str(label, refresh=False)
             self.progress.update(1)
+
+
+def _bound_hits(scored: Scored, free: set[str] | None) -> dict[str, dict[str, str]]:
+    """Term -> parameter -> side, for fitted values on a (widenable) bound."""
+    hits: dict[str, dict[str, str]] = {}
+    for t in scored.terms:
+        if free is not None and t.name not in free:
+            continue
+        for s in t.candidate.specs:
+            side = s.at_bound(t.values[s.name])
+            if side is not None:
+                hits.setdefault(t.name, {})[s.name] = side
+    return hits

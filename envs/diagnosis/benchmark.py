@@ -72,11 +72,40 @@ def _flat(params: dict[str, Any], prefix: str = "") -> dict[str, float]:
 def parameter_errors(hidden: dict[str, dict], selected: dict[str, dict]) -> dict[str, dict[str, float]]:
     """Relative error of every true parameter of every correctly selected effect."""
     out = {}
+    hidden = dict(hidden)
+    if "bump_stop" in hidden and "rebound_stop" in selected:
+        stop = hidden["bump_stop"]
+        hidden["rebound_stop"] = {"clearance": stop.get("rebound_clearance", stop["clearance"]),
+                                  "stiffness": stop.get("rebound_stiffness", stop["stiffness"])}
     for name, true in hidden.items():
         if name not in selected:
             continue
         fitted = _flat(selected[name])
         out[name] = {k: abs(fitted[k] - v) / abs(v) for k, v in _flat(true).items() if k in fitted and v != 0}
+    return out
+
+
+ENGAGED_SHARE = 0.005
+"""A side of a hidden catalogue bump stop counts as present when the holdout deflection is past
+its clearance in at least this share of samples (the diagnosis names each side separately)."""
+
+
+def expected_names(hidden_names: tuple[str, ...], params: dict[str, dict], measured: dict[str, np.ndarray]
+                   ) -> set[str]:
+    """Candidate names a correct diagnosis selects for the hidden catalogue effects.
+
+    The catalogue's ``bump_stop`` is two stops; the diagnosis names the compression side
+    ``bump_stop`` and the rebound side ``rebound_stop``, each expected where the holdout log
+    actually reaches it.
+    """
+    out = set(hidden_names)
+    if "bump_stop" in out and "susp_defl" in measured:
+        p, d = params["bump_stop"], measured["susp_defl"]
+        out.discard("bump_stop")
+        if np.mean(d < -p["clearance"]) >= ENGAGED_SHARE:
+            out.add("bump_stop")
+        if np.mean(d > p.get("rebound_clearance", p["clearance"])) >= ENGAGED_SHARE:
+            out.add("rebound_stop")
     return out
 
 
@@ -110,7 +139,8 @@ def run_case(index: int, hidden_names: tuple[str, ...], nominal: Vehicle, seed: 
     true_noise = {c: e / float(np.sqrt(np.mean(meas_hold[c] ** 2))) for c, e in noise_rms.items()}
     true_floor = float(np.sqrt(np.mean(np.square(list(true_noise.values())))))
     before, after = diag.gap_before["overall"], diag.gap_after["overall"]
-    correct = set(selected) == set(hidden_names)
+    expected = expected_names(hidden_names, true_params, meas_hold)
+    correct = set(selected) == expected
     return {
         "case": index, "hidden": list(hidden_names), "hidden_parameters": true_params,
         "selected": sorted(selected), "selected_parameters": selected, "correct": bool(correct),

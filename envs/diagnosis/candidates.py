@@ -1,25 +1,33 @@
-"""Candidate explanations of a gap: catalogue effects, parameter errors and an actuator gain.
+"""Candidate explanations of a gap: catalogue effects, parameter errors, actuator and sensor maps.
 
 Each :class:`Candidate` has named free parameters (catalogue names and SI units), bounds,
-a coarse grid of starting values and a way to apply values to the nominal vehicle. Bounds and
-grids scale with the vehicle (static load, damping, unsprung mass) and, for the bump stop,
-with the deflections the nominal model predicts on the fit logs, so one set of rules fits
-any car. Fits run in log space: every parameter is positive and spans decades.
+a coarse grid of starting values and a way to apply values to a :class:`~.variant.Variant`.
+Bounds and grids scale with the vehicle (static load, damping, unsprung mass) and, for the end
+stops, with the deflections the nominal model predicts on the fit logs, so one set of rules
+fits a laboratory rig and a truck alike; a fit that ends on a bound is retried with a wider
+one (:meth:`ParamSpec.widened`). Positive parameters are fitted in log space (they span
+decades); signed ones (actuator and sensor gains, sensor offsets) in linear space.
 
 Parameter-error candidates scale the nominal value(s) by one factor: the quarter car has one
 field per error, the half car and in-wheel car scale all corresponding fields together
 (``unsprung_mass_error`` of the half car scales ``front_unsprung_mass`` and
 ``rear_unsprung_mass``), keeping their ratio.
+
+:meth:`Candidate.irrelevance` says when fitted values are a practical no-change (a parameter
+within a few per cent of nominal, a symmetric "asymmetric" damper, a stop never reached):
+such a candidate is reported as "nominal within tolerance", never selected.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..config import Vehicle
+from .variant import Variant
 
 PARAMETER_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
     "quarter_car": {"sprung_mass": ("sprung_mass",), "unsprung_mass": ("unsprung_mass",),
@@ -37,18 +45,39 @@ PARAMETER_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
 }
 """Model -> quarter-car parameter name -> fields of the model's parameters it scales."""
 
-EFFECT_CANDIDATES = ("damper_asymmetry", "coulomb_friction", "bump_stop", "tire_liftoff", "actuator_lag",
-                     "mount_viscoelasticity")
-"""Catalogue effects tried by the diagnosis."""
+EFFECT_CANDIDATES = ("damper_asymmetry", "coulomb_friction", "bump_stop", "rebound_stop", "tire_liftoff",
+                     "actuator_lag", "mount_viscoelasticity")
+"""Effects tried by the diagnosis (``bump_stop`` is the compression stop, ``rebound_stop`` the
+rebound one: both are the catalogue's ``bump_stop`` effect, each side with its own clearance)."""
 PARAMETER_CANDIDATES = ("unsprung_mass_error", "sprung_mass_error", "spring_stiffness_error",
                         "damping_error", "tire_stiffness_error")
 """Parameter-error candidates (``<parameter>_error``)."""
+SENSOR_KINDS = ("sensor_gain", "sensor_offset")
+"""Per-channel sensor candidates, named ``sensor_gain.<channel>`` / ``sensor_offset.<channel>``."""
 CANDIDATE_NAMES = (*EFFECT_CANDIDATES, *PARAMETER_CANDIDATES, "actuator_gain")
-"""Every candidate, in report order."""
+"""Every vehicle and actuator candidate, in report order (sensor candidates follow per channel)."""
 STIFF_MARGIN = 1.5
 """A local fit sizes its RK4 step for parameters this much stiffer than its start."""
 CONFLICTS = {frozenset(("damper_asymmetry", "damping_error"))}
 """Pairs that cannot be told apart: an asymmetric damper replaces the linear damping."""
+PARAMETER_TOLERANCE = 0.05
+"""Relative change of a nominal parameter (or an actuator gain) below which it is "nominal
+within tolerance": manufacturers' data and a measurement chain are not better than that."""
+SENSOR_GAIN_TOLERANCE = 0.03
+"""Relative sensor-gain change below which a sensor is "nominal within tolerance"."""
+SENSOR_OFFSET_TOLERANCE = 0.05
+"""Sensor offset below this fraction of the channel's RMS is "nominal within tolerance"."""
+ASYMMETRY_TOLERANCE = 0.15
+"""Rebound/compression damping ratio within this of 1 is a symmetric damper."""
+FRICTION_TOLERANCE = 0.005
+"""Friction below this fraction of the static tyre load is negligible."""
+LAG_TOLERANCE = 5e-4
+"""Lag time constant and dead time both below this are no actuator dynamics [s]."""
+
+
+def is_sensor(name: str) -> bool:
+    """Whether ``name`` is a per-channel sensor candidate."""
+    return name.split(".", 1)[0] in SENSOR_KINDS
 
 
 @dataclass(frozen=True)
@@ -58,7 +87,7 @@ class ParamSpec:
     name: str
     """Parameter name as reported (``mount.alpha`` is the mount's geometric factor)."""
     lower: float
-    """Lower bound (SI units, positive)."""
+    """Lower bound (SI units; positive when ``log``)."""
     upper: float
     """Upper bound (SI units)."""
     grid: tuple[float, ...]
@@ -68,21 +97,64 @@ class ParamSpec:
     stiff_when_small: bool = False
     """Whether the dynamics stiffen as the value *decreases* (a lag time constant); RK4
     substeps are sized at :data:`STIFF_MARGIN` times the value towards the stiff side."""
+    log: bool = True
+    """Fit in log space (positive parameters spanning decades) or linear space (signed)."""
+    floor_is_zero: bool = False
+    """The lower bound stands for "absent" (a lag of 0.2 ms is no lag): reported as 0 there and
+    never flagged as a bound hit."""
+    hard: tuple[bool, bool] = (False, False)
+    """Whether the lower / upper bound is physical (a mounted mass below the unsprung mass)
+    and must not be widened."""
+
+    def to_fit(self, value: float) -> float:
+        return float(np.log(value)) if self.log else float(value)
+
+    def from_fit(self, theta: float) -> float:
+        return float(np.exp(theta)) if self.log else float(theta)
+
+    def at_bound(self, value: float, margin: float = 0.01) -> str | None:
+        """``"lower"``/``"upper"`` when ``value`` sits on a bound (within ``margin`` of the range)."""
+        lo, hi, v = self.to_fit(self.lower), self.to_fit(self.upper), self.to_fit(value)
+        span = max(hi - lo, 1e-12)
+        if v - lo <= margin * span and not self.floor_is_zero and not self.hard[0]:
+            return "lower"
+        if hi - v <= margin * span and not self.hard[1]:
+            return "upper"
+        return None
+
+    def widened(self, side: str, factor: float = 10.0) -> ParamSpec:
+        """This spec with the ``side`` bound moved ``factor`` times further out."""
+        if self.log:
+            if side == "lower":
+                return dataclasses.replace(self, lower=self.lower / factor)
+            return dataclasses.replace(self, upper=self.upper * factor)
+        span = self.upper - self.lower
+        if side == "lower":
+            return dataclasses.replace(self, lower=self.lower - (factor - 1) * span / 2)
+        return dataclasses.replace(self, upper=self.upper + (factor - 1) * span / 2)
 
 
 @dataclass(frozen=True)
 class Candidate:
-    """A candidate explanation: effect (``kind="effect"``), parameter error or actuator gain."""
+    """A candidate explanation: ``kind`` is ``effect``, ``parameter``, ``gain`` or ``sensor``."""
 
     name: str
     kind: str
     specs: tuple[ParamSpec, ...] = ()
     fields: tuple[str, ...] = ()
     """Parameter fields scaled by a parameter-error candidate."""
+    scale: float = 1.0
+    """Reference magnitude for relevance: static tyre load [N] (friction), largest nominal
+    deflection on the stop's side [m] (stops), channel RMS (sensor offset), time step [s] (lag)."""
 
     @property
     def n_params(self) -> int:
         return len(self.specs)
+
+    @property
+    def channel(self) -> str | None:
+        """Measured channel of a sensor candidate."""
+        return self.name.split(".", 1)[1] if self.kind == "sensor" else None
 
     def starts(self) -> list[dict[str, float]]:
         """Cartesian product of the specs' grids."""
@@ -91,11 +163,17 @@ class Candidate:
         count = flat[0].size if flat else 1
         return [{s.name: float(f[i]) for s, f in zip(self.specs, flat)} for i in range(count)]
 
+    def with_spec(self, spec: ParamSpec) -> Candidate:
+        """A copy with the spec of the same name replaced (a widened bound)."""
+        return dataclasses.replace(self, specs=tuple(spec if s.name == spec.name else s for s in self.specs))
+
     def stiff_values(self, values: dict[str, float]) -> dict[str, float]:
         """Values sizing the integration step (see :attr:`ParamSpec.stiff_when_small`), within bounds."""
         out = dict(values)
         for s in self.specs:
             v = values[s.name]
+            if not s.log:
+                continue
             if s.stiff_when_small:
                 out[s.name] = max(s.lower, v / STIFF_MARGIN)
             else:
@@ -109,30 +187,124 @@ class Candidate:
             return {f: _nominal_value(nominal, f) * scale for f in self.fields}
         if self.name == "mount_viscoelasticity":
             return {"mounted_mass": values["mounted_mass"], "mount": {"alpha": values["mount.alpha"]}}
-        return dict(values)
+        out = dict(values)
+        for s in self.specs:
+            if s.floor_is_zero and out[s.name] <= s.lower * (1 + 1e-6):
+                out[s.name] = 0.0
+        return out
 
-    def apply(self, vehicle: Vehicle, gain: float, values: dict[str, float], nominal: Vehicle
-              ) -> tuple[Vehicle, float]:
-        """``(vehicle, gain)`` with this candidate's ``values`` applied."""
+    def apply(self, variant: Variant, values: dict[str, float], nominal: Vehicle) -> Variant:
+        """``variant`` with this candidate's ``values`` applied."""
+        vehicle = variant.vehicle
         if self.kind == "gain":
-            return vehicle, gain * values["gain"]
+            return variant.replace(gain=variant.gain * values["gain"])
+        if self.kind == "sensor":
+            key = self.name.split(".", 1)[0].removeprefix("sensor_")
+            return variant.with_sensor(self.channel, **{key: values[key]})
         if self.kind == "parameter":
             changes = self.report(values, nominal)
-            return vehicle.replace(params=vehicle.params.replace(**changes)), gain
-        return vehicle.with_effects({self.name: self.report(values, nominal)}), gain
+            return variant.replace(vehicle=vehicle.replace(params=vehicle.params.replace(**changes)))
+        if self.name in ("bump_stop", "rebound_stop"):
+            stops = _stops(vehicle, self.name, values)
+            return variant.replace(vehicle=vehicle.with_effects({"bump_stop": stops}))
+        if self.name == "actuator_lag":
+            # The dead time acts on the logged command (exact linear replay); the lag is a state.
+            tau = self.report(values, nominal)["time_constant"]
+            out = variant.replace(delay=variant.delay + self.report(values, nominal)["delay"])
+            if tau > 0:
+                out = out.replace(vehicle=vehicle.with_effects({"actuator_lag": {"time_constant": tau}}))
+            return out
+        return variant.replace(vehicle=vehicle.with_effects({self.name: self.report(values, nominal)}))
+
+    def irrelevance(self, values: dict[str, float], nominal: Vehicle,
+                    intervals: dict[str, tuple[float, float]] | None = None) -> str | None:
+        """Why ``values`` are a practical no-change (``None`` when they are a real effect).
+
+        ``intervals``: 95 % confidence intervals of the parameters; a change whose interval
+        contains the no-change value is not established either.
+        """
+        iv = intervals or {}
+
+        def contains(name: str, value: float) -> bool:
+            lo, hi = iv.get(name, (np.nan, np.nan))
+            return bool(lo <= value <= hi)
+
+        if self.kind in ("parameter", "gain") or self.name.startswith("sensor_gain"):
+            s = self.specs[0]
+            ref = _nominal_value(nominal, self.fields[0]) if self.kind == "parameter" else 1.0
+            tol = SENSOR_GAIN_TOLERANCE if self.kind == "sensor" else PARAMETER_TOLERANCE
+            change = values[s.name] / ref - 1.0
+            if abs(change) < tol:
+                return f"nominal within tolerance ({100 * change:+.1f} %, tolerance {100 * tol:.0f} %)"
+            if contains(s.name, ref):
+                return f"nominal within uncertainty ({100 * change:+.1f} %, interval contains nominal)"
+            return None
+        if self.name.startswith("sensor_offset"):
+            b = values["offset"]
+            if abs(b) < SENSOR_OFFSET_TOLERANCE * self.scale:
+                return f"offset {b:.3g} below {100 * SENSOR_OFFSET_TOLERANCE:.0f} % of the channel RMS"
+            if contains("offset", 0.0):
+                return "offset interval contains 0"
+            return None
+        if self.name == "damper_asymmetry":
+            ratio = values["rebound_damping"] / values["compression_damping"]
+            if abs(ratio - 1.0) < ASYMMETRY_TOLERANCE:
+                return f"rebound/compression ratio {ratio:.3g}: a symmetric damper (a damping change)"
+            return None
+        if self.name == "coulomb_friction":
+            f = values["friction_force"]
+            if f < FRICTION_TOLERANCE * self.scale:
+                return f"friction {f:.3g} N below {100 * FRICTION_TOLERANCE:.1f} % of the static load"
+            return None
+        if self.name in ("bump_stop", "rebound_stop"):
+            if values["clearance"] >= self.scale:
+                return f"clearance {values['clearance']:.3g} m beyond the largest deflection on that side"
+            return None
+        if self.name == "actuator_lag":
+            rep = self.report(values, nominal)
+            if rep["time_constant"] < LAG_TOLERANCE and rep["delay"] < LAG_TOLERANCE:
+                return "lag time constant and dead time both below 0.5 ms"
+            return None
+        return None
+
+
+def _stops(vehicle: Vehicle, name: str, values: dict[str, float]) -> dict[str, float]:
+    """The catalogue ``bump_stop`` with one side set from ``values``, keeping the other side."""
+    bs = vehicle.effects.bump_stop
+    cur = ({"clearance": bs.clearance, "stiffness": bs.stiffness, "rebound_clearance": bs.rebound_clearance,
+            "rebound_stiffness": bs.rebound_stiffness} if bs is not None else
+           {"clearance": values["clearance"], "stiffness": 0.0, "rebound_clearance": values["clearance"],
+            "rebound_stiffness": 0.0})
+    if name == "bump_stop":
+        cur.update(clearance=values["clearance"], stiffness=values["stiffness"])
+    else:
+        cur.update(rebound_clearance=values["clearance"], rebound_stiffness=values["stiffness"])
+    return cur
 
 
 def _nominal_value(vehicle: Vehicle, field: str) -> float:
     return float(getattr(vehicle.params, field))
 
 
-def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool) -> tuple[
-        list[Candidate], dict[str, str]]:
+def _side_quantiles(deflection: np.ndarray, sign: float) -> np.ndarray:
+    """Quantiles 50/85/93/97/99 % and the maximum of the deflection on one side (sign +1 rebound)."""
+    side = sign * np.asarray(deflection, dtype=float)
+    side = side[side > 0]
+    if side.size < 8:
+        return np.full(6, 0.01)
+    return np.append(np.quantile(side, [0.5, 0.85, 0.93, 0.97, 0.99]), side.max())
+
+
+def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
+                     channels: dict[str, float] | None = None, dt: float = 0.005
+                     ) -> tuple[list[Candidate], dict[str, str]]:
     """Candidates for ``nominal`` and the reasons the others are skipped.
 
     ``deflection``: suspension deflections the nominal model predicts on the fit logs [m]
-    (sizes the bump-stop clearance grid); ``has_force``: whether the fit logs excite the
-    actuator (needed by ``actuator_lag`` and ``actuator_gain``).
+    (sizes the end-stop clearance grids); ``has_force``: whether the fit logs excite the
+    actuator (needed by ``actuator_lag`` and ``actuator_gain``); ``channels``: measured
+    channel -> RMS on the fit logs (one ``sensor_gain`` and ``sensor_offset`` candidate each);
+    ``dt``: log sample period [s].
     """
     model = nominal.build()
     weight = float(np.max(model.static_tire_loads))
@@ -145,24 +317,27 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool) 
     k_nom = float(np.mean([getattr(params, f) for f in fields["spring_stiffness"]]))
     m_s = float(getattr(params, fields["sprung_mass"][0]))
     c_ref = c_nom if c_nom > 0 else 0.5 * 2 * np.sqrt(k_nom * m_s)
-    absd = np.abs(np.asarray(deflection, dtype=float))
-    q = np.quantile(absd, [0.5, 0.85, 0.93, 0.97, 0.99]) if absd.size else np.full(5, 0.01)
     m_u = float(model.mass[1]) if nominal.model != "half_car" else float(params.front_unsprung_mass)
     for name in EFFECT_CANDIDATES:
-        if name in known:
+        catalogue = "bump_stop" if name == "rebound_stop" else name
+        if catalogue in known:
             skipped[name] = "already in the nominal model (manifest 'effects')"
             continue
+        scale = 1.0
         if name == "damper_asymmetry":
             grid = (0.7 * c_ref, 1.5 * c_ref)
-            specs = (ParamSpec("rebound_damping", 0.05 * c_ref, 20 * c_ref, grid, "N s/m"),
-                     ParamSpec("compression_damping", 0.05 * c_ref, 20 * c_ref, grid, "N s/m"))
+            specs = (ParamSpec("rebound_damping", 0.02 * c_ref, 50 * c_ref, grid, "N s/m"),
+                     ParamSpec("compression_damping", 0.02 * c_ref, 50 * c_ref, grid, "N s/m"))
         elif name == "coulomb_friction":
-            specs = (ParamSpec("friction_force", 1e-3 * weight, 0.3 * weight,
+            scale = weight
+            specs = (ParamSpec("friction_force", 1e-3 * weight, 0.5 * weight,
                                (0.01 * weight, 0.03 * weight, 0.1 * weight), "N"),)
-        elif name == "bump_stop":
-            top = max(float(q[-1]) * 1.5, 1e-3)
-            specs = (ParamSpec("clearance", max(float(q[0]), 1e-4), top, tuple(float(v) for v in q[1:]), "m"),
-                     ParamSpec("stiffness", 0.5 * k_nom, 200 * k_nom, (3 * k_nom, 12 * k_nom), "N/m"))
+        elif name in ("bump_stop", "rebound_stop"):
+            q = _side_quantiles(deflection, -1.0 if name == "bump_stop" else 1.0)
+            scale = float(q[-1])
+            specs = (ParamSpec("clearance", max(float(q[0]), 1e-4), max(1.5 * scale, 1e-3),
+                               tuple(float(v) for v in q[1:5]), "m"),
+                     ParamSpec("stiffness", 0.2 * k_nom, 500 * k_nom, (3 * k_nom, 12 * k_nom), "N/m"))
         elif name == "tire_liftoff":
             if "tire_contact" in known:
                 skipped[name] = "tire_contact (unilateral) is in the nominal model"
@@ -172,7 +347,10 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool) 
             if not has_force:
                 skipped[name] = "the fit logs have no actuator force command to excite it"
                 continue
-            specs = (ParamSpec("time_constant", 2e-4, 0.3, (0.003, 0.01, 0.03), "s", stiff_when_small=True),)
+            scale = dt
+            specs = (ParamSpec("time_constant", 2e-4, 0.3, (0.003, 0.01, 0.03), "s", stiff_when_small=True,
+                               floor_is_zero=True),
+                     ParamSpec("delay", 1e-4, 0.25, (1e-4, 0.01, 0.03), "s", floor_is_zero=True))
         else:  # mount_viscoelasticity
             if nominal.model == "in_wheel_quarter_car":
                 skipped[name] = "the in-wheel model has its mounts built in"
@@ -180,9 +358,9 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool) 
             # A light mass on a stiff mount resonates far above any log's Nyquist frequency
             # (unobservable) and would force tiny RK4 steps in nonlinear combinations.
             specs = (ParamSpec("mounted_mass", 0.1 * m_u, 0.85 * m_u, (0.25 * m_u, 0.5 * m_u), "kg",
-                               stiff_when_small=True),
+                               stiff_when_small=True, hard=(True, True)),
                      ParamSpec("mount.alpha", 2e-3, 0.3, (0.02, 0.06), "m"))
-        cands.append(Candidate(name, "effect", specs))
+        cands.append(Candidate(name, "effect", specs, scale=scale))
     for name in PARAMETER_CANDIDATES:
         base = name.removesuffix("_error")
         fs = fields[base]
@@ -193,11 +371,18 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool) 
         unit = {"sprung_mass": "kg", "unsprung_mass": "kg", "spring_stiffness": "N/m",
                 "damping": "N s/m", "tire_stiffness": "N/m"}[base]
         cands.append(Candidate(name, "parameter", (ParamSpec(
-            fs[0], 0.4 * nominal_value, 2.5 * nominal_value, (nominal_value,), unit),), fields=fs))
+            fs[0], 0.2 * nominal_value, 5.0 * nominal_value, (nominal_value,), unit),), fields=fs))
     if has_force:
-        cands.append(Candidate("actuator_gain", "gain", (ParamSpec("gain", 0.1, 5.0, (1.0,), "-"),)))
+        cands.append(Candidate("actuator_gain", "gain", (ParamSpec("gain", -10.0, 10.0, (1.0, -1.0), "-",
+                                                                   log=False),)))
     else:
         skipped["actuator_gain"] = "the fit logs have no actuator force command to excite it"
+    for channel, rms in (channels or {}).items():
+        cands.append(Candidate(f"sensor_gain.{channel}", "sensor",
+                               (ParamSpec("gain", -5.0, 5.0, (1.0, -1.0), "-", log=False),), scale=rms))
+        cands.append(Candidate(f"sensor_offset.{channel}", "sensor",
+                               (ParamSpec("offset", -20.0 * rms, 20.0 * rms, (0.0,), "", log=False),),
+                               scale=rms))
     return cands, skipped
 
 

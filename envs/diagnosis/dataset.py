@@ -8,6 +8,10 @@ from ..config import Vehicle
 from .gap import gap_dict, pooled_nrmse
 from .logs import MeasuredLog
 from .replay import Replay, Replayer
+from .variant import Variant
+
+WINDOW = 2.0
+"""Length of the time windows that cluster residuals for parameter uncertainty [s]."""
 
 
 class LogSet:
@@ -36,11 +40,37 @@ class LogSet:
             if not s > 0:
                 raise ValueError(f"{self.logs[0].path}: column {c!r} is zero throughout; nothing to compare")
         self.n_samples = sum(m.size for m in next(iter(self.measured.values())))
+        # Window index of every kept sample (logs one after another), tiled over channels in
+        # objective order: residuals inside a window are correlated (coloured noise, model-form
+        # error), residuals of different windows nearly independent.
+        ids, base = [], 0
+        for log, s in zip(self.logs, self.start):
+            w = np.floor((log.time[s:] - log.time[s]) / WINDOW).astype(int)
+            ids.append(base + w)
+            base += int(w[-1]) + 1
+        per_channel = np.concatenate(ids)
+        self.n_windows = base
+        self.window_ids = np.tile(per_channel, len(self.channels))
 
     def predict(self, vehicle: Vehicle, gain: float = 1.0, mode: str = "auto",
                 max_step: float | None = None) -> Replay:
         """Replay of every log (see :meth:`Replayer.run`)."""
         return self.replayer.run(vehicle, gain=gain, mode=mode, max_step=max_step)
+
+    def predict_variant(self, variant: Variant, mode: str = "auto", max_step: float | None = None) -> Replay:
+        """Replay of a :class:`Variant`: input maps in the replay, sensor maps on its channels."""
+        replay = self.replayer.run(variant.vehicle, gain=variant.gain, mode=mode, max_step=max_step,
+                                   delay=variant.delay)
+        if not variant.sensors:
+            return replay
+        outputs = []
+        for y in replay.outputs:
+            y = y.copy()
+            for name, g, b in variant.sensors:
+                j = replay.names.index(name)
+                y[:, j] = g * y[:, j] + b
+            outputs.append(y)
+        return Replay(replay.names, outputs)
 
     def predicted(self, replay: Replay, channel: str) -> list[np.ndarray]:
         """Replayed ``channel`` of every log, skip removed."""

@@ -15,13 +15,14 @@ import numpy as np
 
 from ..config import Vehicle
 from .attribution import Attributor, Scored, SelectionRules
-from .candidates import CANDIDATE_NAMES, build_candidates
+from .candidates import CANDIDATE_NAMES, SENSOR_KINDS, build_candidates
 from .dataset import LogSet
 from .gap import gap_dict, noise_floor
 from .localize import bands, regimes, windows
 from .logs import MeasuredLog, check_compatible, read_log
 from .replay import Replay
 from .selection import select
+from .variant import Variant
 
 UNIT_RATIO_LIMIT = 30.0
 """Measured-over-replayed RMS beyond which (or below its inverse) a channel's units are suspect."""
@@ -49,7 +50,11 @@ class Diagnosis:
 
     nominal: Vehicle
     augmented: Vehicle
+    """The vehicle with the selected effects and parameters (actuator dead time included)."""
     gain: float
+    """Actuator command gain of the selected explanation (signed)."""
+    variant: Variant
+    """Everything the augmented replay runs: vehicle, actuator gain and delay, sensor maps."""
     fit: LogSet
     holdout: LogSet
     nominal_holdout: Replay
@@ -117,21 +122,26 @@ def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
     defl_name = "susp_defl" if "susp_defl" in nom_fit.names else "susp_defl_front"
     deflection = np.concatenate(fit.predicted(nom_fit, defl_name))
     has_force = all(log.has_force and np.any(log.force != 0) for log in fit_logs)
-    cands, skipped = build_candidates(nominal, deflection, has_force)
+    cands, skipped = build_candidates(nominal, deflection, has_force, channels=dict(fit.scale),
+                                      dt=float(np.median([log.dt for log in fit_logs])))
     if settings.candidates is not None:
-        unknown = sorted(set(settings.candidates) - {c.name for c in cands} - set(skipped))
+        wanted = set(settings.candidates)
+        # "sensor_gain" / "sensor_offset" select that sensor candidate of every channel.
+        known = {c.name for c in cands} | set(skipped) | set(SENSOR_KINDS)
+        unknown = sorted(wanted - known)
         if unknown:
-            raise ValueError(f"unknown candidate(s) {unknown}; valid: {', '.join(CANDIDATE_NAMES)}")
-        cands = [c for c in cands if c.name in settings.candidates]
+            raise ValueError(f"unknown candidate(s) {unknown}; valid: "
+                             f"{', '.join([*CANDIDATE_NAMES, *SENSOR_KINDS])}")
+        cands = [c for c in cands if c.name in wanted or c.name.split(".", 1)[0] in wanted]
     with tqdm(total=None, desc="diagnose", unit="fit", disable=not progress, leave=False) as bar:
         attributor = Attributor(nominal, fit, hold, settings.rules, progress=bar)
         singles, selected, steps, noise = select(attributor, cands, j0, noise)
     if selected is None:
-        augmented, gain = nominal, 1.0
+        variant = Variant(nominal)
         aug_hold, gap_after = nom_hold, gap_before
     else:
-        augmented, gain = attributor.compose(selected.terms)
-        aug_hold = hold.predict(augmented, gain, mode="sequential")
+        variant = attributor.compose(selected.terms)
+        aug_hold = hold.predict_variant(variant, mode="sequential")
         gap_after = hold.gap(aug_hold)
         # The selected model's residual bounds the sensor noise too (usually the tightest).
         final = noise_floor(hold.residuals(aug_hold), hold.measured)["channels"]
@@ -139,7 +149,8 @@ def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
     localization = {"bands": bands(hold, nom_hold, aug_hold), "regimes": regimes(hold, nom_hold, aug_hold),
                     "windows": windows(hold, nom_hold, aug_hold)}
     return Diagnosis(
-        nominal=nominal, augmented=augmented, gain=gain, fit=fit, holdout=hold,
+        nominal=nominal, augmented=variant.augmented_vehicle(), gain=variant.gain, variant=variant,
+        fit=fit, holdout=hold,
         nominal_holdout=nom_hold, augmented_holdout=aug_hold, singles=singles, selected=selected,
         steps=steps, skipped=skipped, gap_before=gap_before, gap_after=gap_after, noise=noise,
         localization=localization, seconds=time.perf_counter() - t0, settings=settings,

@@ -29,6 +29,7 @@ from ..config import Vehicle
 from ..physics.effects import Effects
 from ..sim.simulator import Simulator
 from .logs import MeasuredLog
+from .variant import delayed_command
 
 NONLINEAR_EFFECTS = ("damper_asymmetry", "coulomb_friction", "bump_stop", "tire_liftoff", "tire_contact",
                      "actuator_limits")
@@ -85,8 +86,8 @@ def rk4_step(vehicle: Vehicle) -> float:
     return min(RK4_MAX_STEP, RK4_STEP_FACTOR * core.h)
 
 
-def _key(vehicle: Vehicle, gain: float) -> str:
-    return repr((vehicle.model, vehicle.params, vehicle.effects.to_mapping(), float(gain)))
+def _key(vehicle: Vehicle, gain: float, delay: float = 0.0) -> str:
+    return repr((vehicle.model, vehicle.params, vehicle.effects.to_mapping(), float(gain), float(delay)))
 
 
 class Replayer:
@@ -116,32 +117,33 @@ class Replayer:
 
     # --- public ----------------------------------------------------------------------
     def run(self, vehicle: Vehicle, gain: float = 1.0, mode: str = "auto",
-            max_step: float | None = None) -> Replay:
-        """Replay every log with ``vehicle`` (and actuator ``gain``).
+            max_step: float | None = None, delay: float = 0.0) -> Replay:
+        """Replay every log with ``vehicle``, actuator ``gain`` (signed) and dead time ``delay`` [s].
 
         ``mode``: ``"auto"`` (sequential if linear, else segmented), ``"sequential"`` or
-        ``"segmented"``. ``max_step`` caps the RK4 step [s] (default :func:`rk4_step`).
+        ``"segmented"``. ``max_step`` caps the RK4 step [s] (default :func:`rk4_step`). The
+        delay acts on the logged command (:func:`.variant.delayed_command`).
         """
         if mode not in ("auto", "sequential", "segmented"):
             raise ValueError(f"mode must be 'auto', 'sequential' or 'segmented', got {mode!r}")
         model = vehicle.build()
         if model.is_linear:
-            return self._linear(vehicle, gain)[0]
+            return self._linear(vehicle, gain, delay)[0]
         h = rk4_step(vehicle) if max_step is None else max_step
         outputs: list[np.ndarray | None] = [None] * len(self.logs)
         for dt, idx in self._groups:
             sim = Simulator(model, dt, substeps=max(1, math.ceil(dt / h - 1e-9)), method="rk4")
             if mode == "sequential":
-                ys = self._sequential_step(sim, idx, gain)
+                ys = self._sequential_step(sim, idx, gain, delay=delay)
             else:
-                ys = self._segmented(sim, vehicle, gain, idx)
+                ys = self._segmented(sim, vehicle, gain, idx, delay)
             for i, y in zip(idx, ys):
                 outputs[i] = y
         return Replay(tuple(model.output_names), outputs)
 
     # --- linear models ---------------------------------------------------------------
-    def _linear(self, vehicle: Vehicle, gain: float) -> tuple[Replay, list[np.ndarray]]:
-        key = _key(vehicle, gain)
+    def _linear(self, vehicle: Vehicle, gain: float, delay: float = 0.0) -> tuple[Replay, list[np.ndarray]]:
+        key = _key(vehicle, gain, delay)
         if key in self._linear_cache:
             return self._linear_cache[key], self._state_cache[key]
         model = vehicle.build()
@@ -153,10 +155,10 @@ class Replayer:
             if needs_step:
                 # The delay is realised per substep: keep the core's default substeps.
                 sim = Simulator(model, dt, method="exact")
-                ys, xs = self._sequential_step(sim, idx, gain, keep_states=True)
+                ys, xs = self._sequential_step(sim, idx, gain, keep_states=True, delay=delay)
             else:
                 sim = Simulator(model, dt, substeps=1, method="exact")
-                ys, xs = self._sequential_exact(sim, idx, gain)
+                ys, xs = self._sequential_exact(sim, idx, gain, delay)
             for i, y, x in zip(idx, ys, xs):
                 outputs[i], states[i] = y, x
         replay = Replay(tuple(model.output_names), outputs)
@@ -166,7 +168,13 @@ class Replayer:
         self._linear_cache[key], self._state_cache[key] = replay, states
         return replay, states
 
-    def _batch(self, idx: list[int], gain: float) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    def _force(self, i: int, gain: float, delay: float) -> np.ndarray:
+        """Log ``i``'s command as the model receives it: delayed, then scaled by ``gain``."""
+        log = self.logs[i]
+        return gain * delayed_command(log.force, delay, log.dt)
+
+    def _batch(self, idx: list[int], gain: float, delay: float = 0.0
+               ) -> tuple[np.ndarray, np.ndarray, list[int]]:
         """Road (B, T, n_road) and force (B, T, n_act) padded to the longest log."""
         lengths = [self.logs[i].n_samples for i in idx]
         t_max = max(lengths)
@@ -177,11 +185,11 @@ class Replayer:
             n = lengths[b]
             road[b, :n] = self.logs[i].road
             road[b, n:] = self.logs[i].road[-1]
-            force[b, :n] = gain * self.logs[i].force
+            force[b, :n] = self._force(i, gain, delay)
         return road, force, lengths
 
-    def _sequential_exact(self, sim: Simulator, idx: list[int], gain: float):
-        road, force, lengths = self._batch(idx, gain)
+    def _sequential_exact(self, sim: Simulator, idx: list[int], gain: float, delay: float = 0.0):
+        road, force, lengths = self._batch(idx, gain, delay)
         n = road.shape[0]
         state = sim.equilibrium_state(road[:, 0])
         # One control step per log interval with substeps=1: the lifted input of step k is
@@ -196,8 +204,9 @@ class Replayer:
         y = x @ sim._CT + np.concatenate([road, rate, applied], axis=2) @ sim._DT
         return [y[b, :lengths[b]] for b in range(n)], [x[b, :lengths[b]] for b in range(n)]
 
-    def _sequential_step(self, sim: Simulator, idx: list[int], gain: float, keep_states: bool = False):
-        road, force, lengths = self._batch(idx, gain)
+    def _sequential_step(self, sim: Simulator, idx: list[int], gain: float, keep_states: bool = False,
+                         delay: float = 0.0):
+        road, force, lengths = self._batch(idx, gain, delay)
         n, t_max, nr = road.shape
         frac = np.arange(sim.substeps + 1) / sim.substeps
         state = sim.equilibrium_state(road[:, 0])
@@ -215,8 +224,10 @@ class Replayer:
         return (ys, [x[b, :lengths[b]] for b in range(n)]) if keep_states else ys
 
     # --- nonlinear models ------------------------------------------------------------
-    def _segmented(self, sim: Simulator, vehicle: Vehicle, gain: float, idx: list[int]) -> list[np.ndarray]:
-        _, ref_states = self._linear(linear_part(vehicle), gain)
+    def _segmented(self, sim: Simulator, vehicle: Vehicle, gain: float, idx: list[int],
+                   delay: float = 0.0) -> list[np.ndarray]:
+        _, ref_states = self._linear(linear_part(vehicle), gain, delay)
+        forces = {i: self._force(i, gain, delay) for i in idx}
         dt = sim.dt
         keep, lead = max(1, round(self.segment / dt)), max(0, round(self.warmup / dt))
         segs = []  # (log index, start step, first kept step, end step)
@@ -234,7 +245,7 @@ class Replayer:
             log = self.logs[i]
             g = np.minimum(s + np.arange(n_max + 1), log.n_samples - 1)
             r0[j] = log.road[g]
-            u[j] = gain * log.force[g[:-1]]
+            u[j] = forces[i][g[:-1]]
             x0[j] = ref_states[i][s]
         state = sim.initial_state(n_seg, x0)
         frac = np.arange(sim.substeps + 1) / sim.substeps

@@ -16,12 +16,25 @@ from .diagnose import Diagnosis
 from .files import write_json_atomic, write_text_atomic
 from .gap import shrink
 
-REPORT_VERSION = 1
+REPORT_VERSION = 2
+UNEXPLAINED_FACTOR = 1.5
+"""A holdout gap left above this multiple of the noise floor is "partly unexplained"."""
 
 
 def _params(scored: Scored, diag: Diagnosis) -> list[dict[str, Any]]:
-    return [{"effect": t.name, "parameters": t.candidate.report(t.values, diag.nominal),
-             "units": {s.name: s.unit for s in t.candidate.specs}} for t in scored.terms]
+    irrelevant = scored.irrelevant(diag.nominal)
+    out = []
+    for t in scored.terms:
+        entry = {"effect": t.name, "kind": t.candidate.kind,
+                 "parameters": t.candidate.report(t.values, diag.nominal),
+                 "units": {s.name: s.unit for s in t.candidate.specs},
+                 "intervals_95": {k: list(v) for k, v in scored.intervals.get(t.name, {}).items()},
+                 "at_bound": scored.at_bound.get(t.name, {}),
+                 "bounds_widened": scored.widened.get(t.name, {})}
+        if t.name in irrelevant:
+            entry["nominal_within_tolerance"] = irrelevant[t.name]
+        out.append(entry)
+    return out
 
 
 def build_report(diag: Diagnosis) -> dict[str, Any]:
@@ -36,10 +49,14 @@ def build_report(diag: Diagnosis) -> dict[str, Any]:
             **term, "kind": s.terms[0].candidate.kind, "n_parameters": s.n_params,
             "gap_after": s.gap_holdout, "fit_gap": s.gap_fit,
             "shrink": shrink(diag.gap_before["overall"], s.gap_holdout["overall"]),
-            "supported": bool(rules.gap_left(j0, jn) and improvement > rules.threshold(j0, jn, s.n_params)),
+            "supported": bool(rules.gap_left(j0, jn) and improvement > rules.threshold(j0, jn, s.n_params)
+                              and "nominal_within_tolerance" not in term),
         })
     selected = _params(diag.selected, diag) if diag.selected is not None else []
     significant = rules.gap_left(j0, jn)
+    outcome = _outcome(diag, significant)
+    flags = [f"{e['effect']}.{k} ended on its {side} bound"
+             for e in selected for k, side in e["at_bound"].items()]
     return {
         "version": REPORT_VERSION,
         "vehicle": {"model": diag.nominal.model, "name": diag.nominal.name,
@@ -53,7 +70,10 @@ def build_report(diag: Diagnosis) -> dict[str, Any]:
         "gap_before": diag.gap_before,
         "noise_floor": diag.noise,
         "gap_significant": bool(significant),
-        "verdict": _verdict(diag, significant),
+        "outcome": outcome,
+        "verdict": _verdict(diag, outcome),
+        "unexplained": _rest(diag) if outcome in ("partly unexplained", "unexplained") else None,
+        "flags": flags,
         "localization": diag.localization,
         "candidates": candidates,
         "skipped_candidates": [{"effect": k, "reason": v} for k, v in diag.skipped.items()],
@@ -63,28 +83,64 @@ def build_report(diag: Diagnosis) -> dict[str, Any]:
         "shrink": shrink(diag.gap_before["overall"], diag.gap_after["overall"]),
         "fit_gap_after": diag.selected.gap_fit if diag.selected is not None else None,
         "augmented": {"path": "augmented.yaml", "actuator_gain": diag.gain,
-                      "note": _gain_note(diag.gain)},
+                      "actuator_delay_s": diag.variant.delay,
+                      "sensors": [{"channel": c, "gain": g, "offset": b} for c, g, b in diag.variant.sensors],
+                      "note": _gain_note(diag.gain, diag.variant.sensors)},
         "timing_s": diag.seconds,
         "replays": diag.evaluations,
     }
 
 
-def _gain_note(gain: float) -> str:
-    if gain == 1.0:
-        return ""
-    return (f"multiply actuator commands by {gain:.4g}: the vehicle config has no actuator-gain "
-            f"field, so augmented.yaml cannot carry it")
+def _gain_note(gain: float, sensors=()) -> str:
+    notes = []
+    if gain != 1.0:
+        what = "reversed and scaled" if gain < 0 else "scaled"
+        notes.append(f"the actuator command is {what}: multiply commands by {gain:.4g} (the vehicle "
+                     f"config has no actuator-gain field, so augmented.yaml cannot carry it)")
+    for c, g, b in sensors:
+        notes.append(f"sensor {c!r} reads {g:.4g} x the quantity {'+' if b >= 0 else '-'} {abs(b):.4g}: "
+                     f"correct the measurement, not the vehicle")
+    return "; ".join(notes)
 
 
-def _verdict(diag: Diagnosis, significant: bool) -> str:
-    b, n, a = diag.gap_before["overall"], diag.noise["overall"], diag.gap_after["overall"]
+def _outcome(diag: Diagnosis, significant: bool) -> str:
+    """``no gap``, ``explained``, ``partly unexplained`` or ``unexplained``."""
     if not significant:
-        return f"no gap: the holdout NRMSE {b:.3g} is at the sensor-noise floor {n:.3g}"
+        return "no gap"
     if diag.selected is None:
-        return (f"gap {b:.3g} (noise floor {n:.3g}) that no candidate explains on the holdout data; "
-                f"the model lacks something outside the catalogue")
+        return "unexplained"
+    if diag.gap_after["overall"] > UNEXPLAINED_FACTOR * diag.noise["overall"]:
+        return "partly unexplained"
+    return "explained"
+
+
+def _verdict(diag: Diagnosis, outcome: str) -> str:
+    b, n, a = diag.gap_before["overall"], diag.noise["overall"], diag.gap_after["overall"]
+    if outcome == "no gap":
+        return f"no gap: the holdout NRMSE {b:.3g} is at the sensor-noise floor {n:.3g}"
+    if outcome == "unexplained":
+        return (f"unexplained: gap {b:.3g} (noise floor {n:.3g}) that no candidate explains on the holdout "
+                f"data; the model lacks something outside the catalogue")
     names = " + ".join(diag.selected.names)
-    return f"gap {b:.3g} -> {a:.3g} (noise floor {n:.3g}) explained by {names}"
+    if outcome == "partly unexplained":
+        return (f"partly unexplained: gap {b:.3g} -> {a:.3g} with {names}, still "
+                f"{a / n:.2g}x the noise floor {n:.3g}; see 'unexplained' for where the rest lies")
+    return f"explained: gap {b:.3g} -> {a:.3g} (noise floor {n:.3g}) by {names}"
+
+
+def _rest(diag: Diagnosis, n: int = 3) -> dict[str, Any]:
+    """Where the gap left after the selected explanation lies: bands, regimes, windows."""
+    loc = diag.localization
+    rows = [(v["gap_after"] or 0.0, b["center_hz"], c)
+            for b in loc["bands"] for c, v in b["channels"].items()]
+    rows.sort(reverse=True)
+    regs = sorted(loc["regimes"], key=lambda r: -r["gap_after"]["overall"])
+    wins = sorted(loc["windows"], key=lambda w: -w["gap_after"]["overall"])
+    return {"bands": [{"center_hz": f, "channel": c, "gap_after": g} for g, f, c in rows[:n]],
+            "regimes": [{"regime": r["regime"], "gap_after": r["gap_after"]["overall"]} for r in regs[:n]],
+            "windows": [{"log": w["log"], "start": w["start"], "end": w["end"],
+                         "gap_after": w["gap_after"]["overall"]} for w in wins[:n]],
+            "channels": diag.gap_after["channels"]}
 
 
 def _fmt(x: Any) -> str:
@@ -116,17 +172,32 @@ def markdown(report: dict[str, Any]) -> str:
               f"Shrink: {100 * report['shrink']:.1f} %.", "", "## Selected explanation", ""]
     if report["selected"]:
         for s in report["selected"]:
-            lines.append(f"- `{s['effect']}`: {_fmt(s['parameters'])}")
+            ci = ", ".join(f"{k} [{_fmt(lo)}, {_fmt(hi)}]" for k, (lo, hi) in s["intervals_95"].items())
+            extra = f" (95 % intervals: {ci})" if ci else ""
+            lines.append(f"- `{s['effect']}`: {_fmt(s['parameters'])}{extra}")
     else:
         lines.append("- none")
+    for flag in report["flags"]:
+        lines.append(f"- **flag:** {flag} (widened once and refitted; the range may still be too narrow)")
+    rest = report["unexplained"]
+    if rest:
+        lines += ["", "Where the unexplained rest lies: bands "
+                  + ", ".join(f"{b['center_hz']:.3g} Hz ({b['channel']}, gap {b['gap_after']:.3g})"
+                              for b in rest["bands"])
+                  + "; regimes " + ", ".join(f"{r['regime']} ({r['gap_after']:.3g})" for r in rest["regimes"])
+                  + "; windows "
+                  + ", ".join(f"{w['log']} {w['start']:.1f}-{w['end']:.1f} s" for w in rest["windows"])
+                  + "."]
     if report["augmented"]["note"]:
         lines += ["", f"Note: {report['augmented']['note']}."]
     lines += ["", "Augmented vehicle: `augmented.yaml` (load with `load_vehicle`).", "",
               "## Candidates alone (fitted on the fit logs, scored on the holdout logs)", "",
               "| candidate | parameters | holdout gap | shrink | supported |", "|---|---|---|---|---|"]
     for c in report["candidates"]:
+        support = "yes" if c["supported"] else ("no: " + c["nominal_within_tolerance"]
+                                                 if "nominal_within_tolerance" in c else "no")
         lines.append(f"| {c['effect']} | {_fmt(c['parameters'])} | {_fmt(c['gap_after']['overall'])} | "
-                     f"{100 * c['shrink']:.1f} % | {'yes' if c['supported'] else 'no'} |")
+                     f"{100 * c['shrink']:.1f} % | {support} |")
     for s in report["skipped_candidates"]:
         lines.append(f"| {s['effect']} | skipped: {s['reason']} | - | - | - |")
     lines += ["", "## Selection steps", "",
@@ -184,7 +255,7 @@ def write_report(diag: Diagnosis, out_dir: str | os.PathLike) -> dict[str, Path]
         name=f"{diag.nominal.name}_augmented",
         description=(f"{diag.nominal.name} with the explanation selected by suspension-gym diagnose "
                      f"({', '.join(diag.selected.names) if diag.selected else 'none'}). "
-                     + _gain_note(diag.gain)).strip(),
+                     + _gain_note(diag.gain, diag.variant.sensors)).strip(),
         source="suspension-gym diagnose: " + ", ".join(map(str, report["logs"]["holdout"])))
     paths["augmented"] = described.save(out / "augmented.yaml")
     paths["markdown"] = write_text_atomic(out / "report.md", markdown(report))

@@ -43,7 +43,8 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
         pool = [s.names[0] for s in singles
                 if s.names[0] not in chosen and not any(conflicts(s.names[0], c) for c in chosen)]
         if current is None:
-            trials = [by_name[n] for n in pool if by_name[n].j_holdout < j_nominal]
+            trials = [by_name[n] for n in pool
+                      if by_name[n].j_holdout < j_nominal and not by_name[n].irrelevant(att.nominal)]
         else:
             scores = att.screen(current, pool, by_name)
             steps.append({"step": "screen", "explanation": list(chosen), "scores": scores})
@@ -66,10 +67,11 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
         added = best.n_params - (current.n_params if current else 0)
         need = rules.threshold(j_cur, j_noise, added)
         gain = j_cur - best.j_holdout
-        accepted = gain > need
+        why = best.irrelevant(att.nominal).get(best.names[-1])
+        accepted = gain > need and why is None
         steps.append({"step": "add", "candidate": best.names[-1], "explanation": list(best.names),
                       "holdout_J": best.j_holdout, "improvement": gain, "required": need,
-                      "accepted": bool(accepted)})
+                      "accepted": bool(accepted), **({"reason": why} if why else {})})
         if not accepted:
             break
         current, j_cur = best, best.j_holdout
@@ -81,6 +83,18 @@ def _backward(att: Attributor, singles: list[Scored], current: Scored, j_noise: 
     by_name = {s.names[0]: s for s in singles}
     changed = True
     while changed and len(current.terms) > 1:
+        stale = current.irrelevant(att.nominal)
+        if stale:
+            name = next(iter(stale))
+            rest = [u for u in current.terms if u.name != name]
+            att.tick(f"without {name}")
+            reduced = (by_name[rest[0].name] if len(rest) == 1
+                       else att.fit(rest, max_nfev=att.rules.joint_nfev))
+            steps.append({"step": "remove", "candidate": name, "explanation": list(reduced.names),
+                          "holdout_J": reduced.j_holdout, "improvement": None, "required": None,
+                          "accepted": True, "reason": stale[name]})
+            current = reduced
+            continue
         changed = False
         for t in current.terms:
             rest = [u for u in current.terms if u is not t]
@@ -102,24 +116,36 @@ def _backward(att: Attributor, singles: list[Scored], current: Scored, j_noise: 
 
 
 def _linear(att: Attributor, cand: Candidate) -> bool:
-    values = cand.starts()[0]
-    vehicle, _ = cand.apply(att.nominal, 1.0, values, att.nominal)
-    return vehicle.build().is_linear
+    return att.compose([Term(cand, cand.starts()[0])]).vehicle.build().is_linear
 
 
-def _best_pair(att: Attributor, singles: list[Scored], j_noise: float, steps: list[dict]) -> Scored | None:
-    """The best jointly fitted pair of linear candidates whose members both pass the test."""
+def _pair_pool(att: Attributor, singles: list[Scored], j_nominal: float) -> list[tuple[Scored, Scored]]:
+    """Pairs fitted jointly: every pair of linear candidates (exact replays, cheap) and every
+    pair among the best :attr:`SelectionRules.pair_pool` solo candidates that improve on the
+    nominal model, nonlinear ones included (asymmetry + friction, lag + gain, stop + lift-off
+    bias each other's solo fits)."""
     linear = [s for s in singles if _linear(att, s.terms[0].candidate)]
+    top = [s for s in singles if s.j_holdout < j_nominal][:att.rules.pair_pool]
+    pairs, seen = [], set()
+    for a, b in [*itertools.combinations(linear, 2), *itertools.combinations(top, 2)]:
+        key = frozenset((a.names[0], b.names[0]))
+        if key not in seen and not conflicts(a.names[0], b.names[0]):
+            seen.add(key)
+            pairs.append((a, b))
+    return pairs
+
+
+def _best_pair(att: Attributor, singles: list[Scored], j_nominal: float, j_noise: float,
+               steps: list[dict]) -> Scored | None:
+    """The best jointly fitted pair whose members are both needed and relevant."""
     best = None
-    for a, b in itertools.combinations(linear, 2):
-        if conflicts(a.names[0], b.names[0]):
-            continue
+    for a, b in _pair_pool(att, singles, j_nominal):
         att.tick(f"pair {a.names[0]}+{b.names[0]}")
         pair = att.fit([Term(a.terms[0].candidate, dict(a.terms[0].values)),
                         Term(b.terms[0].candidate, dict(b.terms[0].values))], max_nfev=att.rules.joint_nfev)
         # Each member must be needed: the pair must beat either member alone by the threshold.
         needed = all(alone.j_holdout - pair.j_holdout > att.rules.threshold(alone.j_holdout, j_noise, k)
-                     for alone, k in ((a, b.n_params), (b, a.n_params)))
+                     for alone, k in ((a, b.n_params), (b, a.n_params))) and not pair.irrelevant(att.nominal)
         if needed and (best is None or _penalised(pair, att, j_noise) < _penalised(best, att, j_noise)):
             best = pair
     if best is not None:
@@ -152,7 +178,7 @@ def select(att: Attributor, candidates: list[Candidate], j_nominal: float, noise
         current = _backward(att, singles, current, j_noise, steps)
     j_cur = j_nominal if current is None else current.j_holdout
     if rules.gap_left(j_cur, j_noise) and rules.max_effects >= 2:
-        pair = _best_pair(att, singles, j_noise, steps)
+        pair = _best_pair(att, singles, j_nominal, j_noise, steps)
         if pair is not None and (current is None
                                  or _penalised(pair, att, j_noise) < _penalised(current, att, j_noise)):
             current = _forward(att, singles, pair, j_nominal, j_noise, steps)

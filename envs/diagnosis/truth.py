@@ -46,14 +46,14 @@ class TruthCar:
     effects: Effects = field(default_factory=Effects)
     """True effects; ``tire_contact`` and ``actuator_limits`` are not supported."""
     gain: float = 1.0
-    """Actual actuator force per unit command [-]."""
+    """Actual actuator force per unit command [-] (negative: the command is reversed)."""
 
     def __post_init__(self) -> None:
         if self.effects.tire_contact is not None or self.effects.actuator_limits is not None:
             raise ValueError("the truth simulator supports every benchmark effect but tire_contact "
                              "and actuator_limits")
-        if not (self.gain > 0 and math.isfinite(self.gain)):
-            raise ValueError(f"gain must be positive, got {self.gain!r}")
+        if not (self.gain != 0 and math.isfinite(self.gain)):
+            raise ValueError(f"gain must be non-zero and finite (negative = reversed command), got {self.gain!r}")
 
 
 class _Plant:
@@ -79,7 +79,7 @@ class _Plant:
         cf = fx.coulomb_friction
         self.friction = (cf.friction_force, cf.smoothing_velocity) if cf else None
         bs = fx.bump_stop
-        self.stop = (bs.clearance, bs.rebound_clearance, bs.stiffness) if bs else None
+        self.stop = (bs.clearance, bs.rebound_clearance, bs.stiffness, bs.rebound_stiffness) if bs else None
         self.liftoff = fx.tire_liftoff is not None
         lag = fx.actuator_lag
         self.tau = lag.time_constant if lag and lag.time_constant > 0 else 0.0
@@ -96,11 +96,11 @@ class _Plant:
         if self.friction is not None:
             f += self.friction[0] * math.tanh(dd / self.friction[1])
         if self.stop is not None:
-            comp, reb, ks = self.stop
+            comp, reb, ks, kr = self.stop
             if d < -comp:
                 f += ks * (d + comp)
             elif d > reb:
-                f += ks * (d - reb)
+                f += kr * (d - reb)
         return f
 
     def evaluate(self, y, r: float, rd: float, u: float):

@@ -59,22 +59,37 @@ class CoulombFriction:
 class BumpStop:
     """Linear end stops: extra stiffness beyond the free travel, in compression and rebound.
 
-    The stop engages when ``d < -clearance`` (compression) or ``d > rebound_clearance``.
+    The compression stop engages when ``d < -clearance``, the rebound stop when
+    ``d > rebound_clearance``. Each side has its own stiffness; a side with zero stiffness has
+    no stop (a compression-only bump stop is ``rebound_stiffness: 0``), but not both.
     """
 
     clearance: float
     """Free compression travel from static ride height [m]."""
     stiffness: float
-    """Stop stiffness once engaged [N/m]."""
+    """Compression-stop stiffness once engaged [N/m] (0 = no compression stop)."""
     rebound_clearance: float | None = None
     """Free rebound travel [m]; defaults to ``clearance``."""
+    rebound_stiffness: float | None = None
+    """Rebound-stop stiffness once engaged [N/m]; defaults to ``stiffness`` (0 = no rebound stop)."""
 
     def __post_init__(self) -> None:
         _coerce_floats(self)
-        check_positive(self, "clearance", "stiffness")
+        check_positive(self, "clearance")
+        check_positive(self, "stiffness", allow_zero=True)
         if self.rebound_clearance is None:
             object.__setattr__(self, "rebound_clearance", self.clearance)
+        if self.rebound_stiffness is None:
+            object.__setattr__(self, "rebound_stiffness", self.stiffness)
         check_positive(self, "rebound_clearance")
+        check_positive(self, "rebound_stiffness", allow_zero=True)
+        if self.stiffness == 0 and self.rebound_stiffness == 0:
+            raise ValueError("BumpStop.stiffness and BumpStop.rebound_stiffness are both 0: no stop at all")
+
+    @property
+    def max_stiffness(self) -> float:
+        """Stiffer of the two stops [N/m] (sizes integration steps)."""
+        return max(self.stiffness, self.rebound_stiffness)
 
 
 @dataclass(frozen=True)

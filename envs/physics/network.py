@@ -242,8 +242,8 @@ class VehicleModel:
                 f[:, s] += cf.friction_force * np.tanh(dds / cf.smoothing_velocity)
             if fx.bump_stop is not None:
                 bs = fx.bump_stop
-                over = np.minimum(ds + bs.clearance, 0.0) + np.maximum(ds - bs.rebound_clearance, 0.0)
-                f[:, s] += bs.stiffness * over
+                f[:, s] += (bs.stiffness * np.minimum(ds + bs.clearance, 0.0)
+                            + bs.rebound_stiffness * np.maximum(ds - bs.rebound_clearance, 0.0))
         t = self._tires
         if t.size:
             w = self._static_load[t]

@@ -304,7 +304,7 @@ def _fastest_rate(model: VehicleModel, A: np.ndarray) -> float:
     m_min = float(np.min(model.mass[model.translational])) if model.translational.any() else 1.0
     extra_k, extra_c = 0.0, 0.0
     if fx.bump_stop is not None:
-        extra_k += fx.bump_stop.stiffness
+        extra_k += fx.bump_stop.max_stiffness
     if fx.tire_contact is not None:
         tc = fx.tire_contact
         w = float(np.max(model.static_tire_loads))

@@ -5,10 +5,11 @@ import pytest
 
 from suspension_gym.envs.config import load_vehicle
 from suspension_gym.envs.diagnosis.candidates import CANDIDATE_NAMES, build_candidates
+from suspension_gym.envs.diagnosis.variant import Variant
 from suspension_gym.envs.physics.effects import EFFECT_TYPES, make_effect
 
-ISSUE_CANDIDATES = {"damper_asymmetry", "coulomb_friction", "bump_stop", "tire_liftoff", "actuator_lag",
-                    "mount_viscoelasticity", "unsprung_mass_error", "sprung_mass_error",
+ISSUE_CANDIDATES = {"damper_asymmetry", "coulomb_friction", "bump_stop", "rebound_stop", "tire_liftoff",
+                    "actuator_lag", "mount_viscoelasticity", "unsprung_mass_error", "sprung_mass_error",
                     "spring_stiffness_error", "damping_error", "tire_stiffness_error", "actuator_gain"}
 
 
@@ -34,12 +35,18 @@ def test_grid_values_apply_and_build(vehicle):
         for start in cand.starts():
             for s in cand.specs:
                 assert s.lower <= start[s.name] <= s.upper
-            applied, gain = cand.apply(nominal, 1.0, start, nominal)
-            applied.build()
+            variant = cand.apply(Variant(nominal), start, nominal)
+            variant.augmented_vehicle().build()
+            gain = variant.gain
             report = cand.report(start, nominal)
             if cand.kind == "effect":
-                make_effect(cand.name, report)  # catalogue names and form
-                assert cand.name in EFFECT_TYPES
+                catalogue = "bump_stop" if cand.name == "rebound_stop" else cand.name
+                if cand.name in ("bump_stop", "rebound_stop"):
+                    report = variant.vehicle.effects.bump_stop.__dict__
+                elif cand.name == "actuator_lag":
+                    report = variant.augmented_vehicle().effects.to_mapping().get("actuator_lag", {})
+                make_effect(catalogue, report)  # catalogue names and form
+                assert catalogue in EFFECT_TYPES
             elif cand.kind == "parameter":
                 assert set(report) <= set(vars(nominal.params))
             else:

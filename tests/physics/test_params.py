@@ -59,7 +59,8 @@ def test_half_car_validation_names_field():
 def test_effect_mapping_rejects_unknown_names_listing_valid_ones():
     with pytest.raises(ValueError, match="valid effects: damper_asymmetry"):
         Effects.from_mapping({"magic_damper": {}})
-    with pytest.raises(ValueError, match="valid: \\['clearance', 'stiffness', 'rebound_clearance'\\]"):
+    valid = "valid: \\['clearance', 'stiffness', 'rebound_clearance', 'rebound_stiffness'\\]"
+    with pytest.raises(ValueError, match=valid):
         Effects.from_mapping({"bump_stop": {"clearance": 0.05, "stifness": 1e5}})
     with pytest.raises(ValueError, match="friction_force"):
         make_effect("coulomb_friction", {"friction_force": -1.0})

@@ -1,0 +1,94 @@
+"""A model variant the diagnosis replays: vehicle, actuator input map and sensor maps.
+
+Not every explanation of a gap lives in the vehicle config. A reversed or rescaled force
+command (``gain``, signed), an actuator dead time (``delay``) and a sensor's gain, polarity or
+offset (an accelerometer that includes gravity) act on the logged inputs and outputs:
+
+* the force the model receives is ``gain * u(t - delay)``; the delayed zero-order-hold command
+  is realised exactly on average over each log interval (the interval's held value is the
+  time-weighted mix of the two commands it overlaps), so the replay stays on the exact linear
+  path and the objective is smooth in ``delay``;
+* a measured channel is modelled as ``sensor_gain * model_output + sensor_offset``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..config import Vehicle
+
+
+@dataclass(frozen=True)
+class Variant:
+    """What one replay runs: a vehicle plus input and output maps (SI units)."""
+
+    vehicle: Vehicle
+    gain: float = 1.0
+    """Actuator force per unit logged command [-]; negative = reversed command."""
+    delay: float = 0.0
+    """Actuator dead time between logged command and force [s]."""
+    sensors: tuple[tuple[str, float, float], ...] = ()
+    """``(channel, gain [-], offset [channel unit])`` of the channels whose sensor is corrected."""
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.gain):
+            raise ValueError(f"actuator gain must be finite, got {self.gain!r}")
+        if not (math.isfinite(self.delay) and self.delay >= 0):
+            raise ValueError(f"actuator delay must be a non-negative finite time [s], got {self.delay!r}")
+
+    def sensor(self, channel: str) -> tuple[float, float]:
+        """``(gain, offset)`` of ``channel``'s sensor (``(1, 0)`` if uncorrected)."""
+        for name, g, b in self.sensors:
+            if name == channel:
+                return g, b
+        return 1.0, 0.0
+
+    def with_sensor(self, channel: str, gain: float | None = None, offset: float | None = None) -> Variant:
+        """A copy with ``channel``'s sensor gain and/or offset replaced."""
+        g, b = self.sensor(channel)
+        g = g if gain is None else float(gain)
+        b = b if offset is None else float(offset)
+        rest = tuple(s for s in self.sensors if s[0] != channel)
+        return Variant(self.vehicle, self.gain, self.delay, (*rest, (channel, g, b)))
+
+    def replace(self, **changes) -> Variant:
+        fields = {"vehicle": self.vehicle, "gain": self.gain, "delay": self.delay, "sensors": self.sensors}
+        fields.update(changes)
+        return Variant(**fields)
+
+    @property
+    def key(self) -> str:
+        """Cache key of the replay (sensors excluded: they act after it)."""
+        return repr((self.vehicle.model, self.vehicle.params, self.vehicle.effects.to_mapping(),
+                     float(self.gain), float(self.delay)))
+
+    def augmented_vehicle(self) -> Vehicle:
+        """The vehicle config to save: the dead time goes into ``actuator_lag.delay``."""
+        if self.delay <= 0:
+            return self.vehicle
+        lag = self.vehicle.effects.actuator_lag
+        tau = lag.time_constant if lag is not None else 0.0
+        return self.vehicle.with_effects({"actuator_lag": {"time_constant": tau, "delay": self.delay}})
+
+
+def delayed_command(force: np.ndarray, delay: float, dt: float) -> np.ndarray:
+    """Held commands ``(T, n)`` delayed by ``delay`` [s], as interval means (see module docstring).
+
+    With ``delay = (m + f) dt``, interval ``k`` sees ``u[k-m-1]`` for a fraction ``f`` and
+    ``u[k-m]`` for the rest; commands before the log starts are 0.
+    """
+    if delay <= 0:
+        return force
+    steps = delay / dt
+    m = math.floor(steps)
+    f = steps - m
+    out = np.zeros_like(force)
+    t = force.shape[0]
+    if m < t:
+        out[m:] += (1.0 - f) * force[:t - m]
+    if m + 1 < t:
+        out[m + 1:] += f * force[:t - m - 1]
+    return out
