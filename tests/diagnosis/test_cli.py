@@ -59,8 +59,8 @@ def test_bad_log_exits_2_and_writes_nothing(tmp_path, capsys):
 
 def test_benchmark_cli_small(tmp_path, capsys):
     out = tmp_path / "bench"
-    code = main(["diagnose-benchmark", "--cases", "2", "--duration", "6", "--out", str(out),
-                 "--no-progress", "--candidates", "damping_error,tire_stiffness_error"])
+    code = main(["diagnose-benchmark", "--family", "catalogue", "--cases", "2", "--duration", "6",
+                 "--out", str(out), "--no-progress", "--candidates", "damping_error,tire_stiffness_error"])
     assert code == 0
     data = json.loads((out / "benchmark.json").read_text())
     assert data["summary"]["cases"] == 2 and data["cases"][0]["hidden"] == []

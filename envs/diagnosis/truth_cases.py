@@ -1,0 +1,262 @@
+"""Ingredients of the truth family's cases: true laws drawn at random and the catalogue answer.
+
+A case is a list of *ingredients* (``"knee_asym"``, ``"stribeck"``, ...). Each ingredient
+changes the truth car (or the measurement chain) away from the nominal vehicle and says what
+a competent engineer should be told in catalogue terms: candidate name, catalogue parameters
+(SI) and whether the truth's law *is* the catalogue's (``law_matches``). Where the law differs,
+the parameter is an **equivalent**, defined on the truth's own fit-log motion:
+
+* damper (``damper_asymmetry``): per side, the least-squares slope through the origin of the
+  truth's damper force (plus any viscous friction term) against the deflection rate, over the
+  fit log's internal-rate samples on that side (``sum v F / sum v^2``). Sides within 10 % of
+  each other are one damping (``damping_error`` if more than 3 % off nominal, else nothing);
+* friction (``coulomb_friction``): least-squares level ``F`` of ``F tanh(v / 0.01 m/s)`` (the
+  catalogue's smoothing) fitted to the dry Stribeck force over the fit log's rates;
+* stops (``bump_stop`` compression, ``rebound_stop``): the true clearance and the least-squares
+  secant stiffness ``sum x F / sum x^2`` over the engaged fit-log samples (engagement ``x``);
+* actuator (``actuator_lag``): ``time_constant = 2 zeta / wn`` (same low-frequency phase as the
+  second-order actuator) and ``delay`` = the dead time;
+* mount (``mount_viscoelasticity``): the true mounted mass and the ``alpha`` whose catalogue
+  Zener (seed 003 Table 3 rubber: :data:`CATALOGUE_RUBBER`) best matches the truth's complex
+  stiffness over 2-30 Hz in least squares.
+
+"Minimum relevant" rule: a parameter 1-3 % off nominal (or a gain within 3 % of 1) is nominal,
+the expected answer is none for it. The truth's tyre is bilateral unless the case hides
+lift-off, so the expected set stays decidable (a real tyre on these roads lifts off in about
+1 % of the samples; each case records its share).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from .truth_laws import KneeDamper, MaxwellMount, ProgressiveStop, StribeckFriction
+
+CATALOGUE_RUBBER = (5.9814e6, 0.5261e6, 0.0045e6)
+"""``(E0 [Pa], E1 [Pa], C1 [Pa s])`` of the catalogue's default Zener mount (seed 003 Table 3)."""
+CATALOGUE_FRICTION_SMOOTHING = 0.01
+"""Smoothing velocity of the catalogue's Coulomb friction [m/s]."""
+RELEVANT = 0.03
+"""Relative change below which a parameter counts as nominal."""
+SIDES_DIFFER = 0.10
+"""Relative difference of the two damper equivalents beyond which the answer is an asymmetry."""
+PARAMS = ("sprung_mass", "unsprung_mass", "spring_stiffness", "damping", "tire_stiffness")
+
+
+@dataclass
+class Parts:
+    """Mutable description of one truth car (per-axle quantities scale with the axle's nominal)."""
+
+    scale: dict[str, float] = field(default_factory=lambda: dict.fromkeys(PARAMS, 1.0))
+    """Truth over nominal for each quarter-car parameter [-]."""
+    rebound: tuple[float, float, float] | None = None
+    """Damper rebound side ``(c_low / c_nom, c_high / c_nom, knee [m/s])``; None: linear."""
+    compression: tuple[float, float, float] | None = None
+    friction: tuple[float, float, float, float] | None = None
+    """``(Fc / W, Fs / Fc, vs [m/s], b / c_nom)``."""
+    stops: list[tuple[str, float, float, float]] = field(default_factory=list)
+    """``(side, clearance [m], k1 / k_nom, k3 / k1 [1/m^2])``."""
+    liftoff: bool = False
+    tyre_nonlinearity: float = 0.0
+    actuator: tuple[float, float, float, float] = (math.inf, 1.0, 0.0, 1.0)
+    """``(wn [rad/s], zeta, delay [s], gain)``."""
+    mount: tuple[float, float, tuple[tuple[float, float], ...]] | None = None
+    """``(mounted mass / m_u, k0 [N/m], ((k_i / k0, r_i [1/s]), ...))``."""
+    appendage: tuple[float, float, float] | None = None
+    """``(mass / m_s, frequency [Hz], damping ratio)``."""
+    position_damping: float = 0.0
+    """Extra damping per |deflection|, over the nominal damping [1/m]."""
+    chain: dict[str, Any] = field(default_factory=dict)
+    """Overrides of :class:`~.measurement.MeasurementChain` fields."""
+    expected: dict[str, dict] = field(default_factory=dict)
+    law_matches: dict[str, bool] = field(default_factory=dict)
+    unexplained: bool = False
+
+
+def _factor(rng: np.random.Generator, lo: float = 0.15, hi: float = 0.30) -> float:
+    return float(1.0 + rng.choice([-1.0, 1.0]) * rng.uniform(lo, hi))
+
+
+def apply_ingredient(
+    name: str,
+    parts: Parts,
+    rng: np.random.Generator,
+    probe: dict[str, np.ndarray],
+    nominal: dict[str, float],
+    weight: float,
+) -> None:
+    """Draw ingredient ``name`` into ``parts`` (``probe``: nominal-truth fit-log signals)."""
+    u = rng.uniform
+    if name == "knee_asym":
+        parts.rebound = (u(1.6, 2.4), 0.0, u(0.08, 0.15))
+        parts.rebound = (parts.rebound[0], parts.rebound[0] * u(0.3, 0.5), parts.rebound[2])
+        low = u(0.4, 0.7)
+        parts.compression = (low, low * u(0.4, 0.6), u(0.08, 0.15))
+    elif name == "asym_linear":
+        r, c = u(1.4, 2.1), u(0.35, 0.7)
+        parts.rebound, parts.compression = (r, r, 1.0), (c, c, 1.0)
+    elif name == "digressive":
+        low, knee = u(1.3, 1.6), u(0.08, 0.14)
+        parts.rebound = parts.compression = (low, u(0.4, 0.6), knee)
+    elif name == "stribeck":
+        parts.friction = (u(0.03, 0.06), u(1.3, 1.8), u(0.01, 0.03), u(0.0, 0.02))
+    elif name in ("comp_stop_prog", "comp_stop_linear", "rebound_stop"):
+        side = "rebound" if name == "rebound_stop" else "compression"
+        travel = probe["susp_defl"] if side == "rebound" else -probe["susp_defl"]
+        travel = travel[travel > 0]
+        clearance = float(np.quantile(travel, u(0.90, 0.96)))
+        k3 = 0.0 if name == "comp_stop_linear" else u(0.5, 2.0) / 0.01**2
+        parts.stops.append((side, clearance, u(3.0, 8.0), k3))
+    elif name == "liftoff":
+        parts.liftoff = True
+        parts.tyre_nonlinearity = u(0.05, 0.12)
+        parts.expected["tire_liftoff"], parts.law_matches["tire_liftoff"] = {}, True
+    elif name == "tyre_nonlinear":
+        parts.tyre_nonlinearity = u(0.05, 0.12)
+    elif name in ("act2", "act2_delay"):
+        wn, zeta = 2 * math.pi * u(8.0, 15.0), u(0.5, 0.8)
+        delay = u(0.004, 0.012) if name == "act2_delay" else 0.0
+        parts.actuator = (wn, zeta, delay, parts.actuator[3])
+        parts.expected["actuator_lag"] = {"time_constant": 2 * zeta / wn, "delay": delay}
+        parts.law_matches["actuator_lag"] = False
+    elif name in ("reversed", "rescaled", "gain_small"):
+        g = {
+            "reversed": -u(0.8, 1.25),
+            "rescaled": float(rng.choice([u(0.55, 0.8), u(1.25, 1.6)])),
+            "gain_small": _factor(rng, 0.01, RELEVANT),
+        }[name]
+        parts.actuator = (*parts.actuator[:3], g)
+        if name != "gain_small":
+            parts.expected["actuator_gain"], parts.law_matches["actuator_gain"] = {"gain": g}, True
+    elif name == "mount":
+        k0 = CATALOGUE_RUBBER[0] * u(0.02, 0.06)
+        parts.mount = (u(0.3, 0.5), k0, ((u(0.3, 0.5), u(40.0, 80.0)), (u(0.15, 0.3), u(300.0, 600.0))))
+    elif name.endswith("_error") or name.endswith("_small"):
+        base = name.rsplit("_", 1)[0]
+        if base not in PARAMS:
+            raise ValueError(f"unknown ingredient {name!r}")
+        f = _factor(rng) if name.endswith("_error") else _factor(rng, 0.01, RELEVANT)
+        parts.scale[base] *= f
+    elif name == "gravity":
+        parts.chain.setdefault("offsets", {})["body_acc"] = 9.80665
+    elif name == "reversed_defl":
+        parts.chain.setdefault("gains", {})["susp_defl"] = -1.0
+    elif name == "wheel_gain":
+        parts.chain.setdefault("gains", {})["wheel_acc"] = u(0.8, 0.88)
+    elif name == "appendage":
+        parts.appendage = (u(0.1, 0.15), u(8.0, 14.0), u(0.05, 0.1))
+        parts.unexplained = True
+    elif name == "position_damping":
+        ref = float(np.median(np.abs(probe["susp_defl"])))
+        parts.position_damping = u(2.0, 4.0) / ref
+        parts.unexplained = True
+    elif name == "chain_bessel":
+        parts.chain |= {"filter_kind": "bessel", "coloured_noise": (0.01, 0.02)}
+    elif name == "chain_rough":
+        parts.chain |= {"jitter": 0.05, "lsb": 2e-3, "ar_pole": 0.97}
+    elif name == "chain_quiet":
+        parts.chain |= {"white_noise": (0.002, 0.004), "coloured_noise": (0.001, 0.002)}
+    elif name != "chain":
+        raise ValueError(f"unknown ingredient {name!r}")
+
+
+def damper_force(side: tuple[float, float, float] | None, c_nom: float, v: np.ndarray) -> np.ndarray:
+    """Damper magnitude [N] of one side at speeds ``v >= 0`` [m/s]."""
+    if side is None:
+        return c_nom * v
+    law = KneeDamper(side[0] * c_nom, side[1] * c_nom, side[2], 0.02 if side[0] != side[1] else 0.0)
+    return np.array([law.magnitude(float(x)) for x in v])
+
+
+def friction_law(parts: Parts, weight: float, c_nom: float) -> StribeckFriction | None:
+    """The truth's friction law, if any."""
+    if parts.friction is None:
+        return None
+    fc, ratio, vs, b = parts.friction
+    return StribeckFriction(fc * weight, fc * weight * ratio, vs, b * c_nom)
+
+
+def stop_laws(parts: Parts, k_nom: float) -> tuple[ProgressiveStop, ...]:
+    """The truth's stops."""
+    return tuple(ProgressiveStop(cl, k1 * k_nom, k3 * k1 * k_nom, side) for side, cl, k1, k3 in parts.stops)
+
+
+def mount_law(parts: Parts) -> MaxwellMount | None:
+    """The truth's mount, if any."""
+    if parts.mount is None:
+        return None
+    _, k0, branches = parts.mount
+    return MaxwellMount(k0, tuple((k * k0, r) for k, r in branches))
+
+
+def equivalent_alpha(mount: MaxwellMount, band: tuple[float, float] = (2.0, 30.0)) -> float:
+    """Catalogue-rubber ``alpha`` [m] best matching ``mount``'s complex stiffness over ``band`` [Hz]."""
+    e0, e1, c1 = CATALOGUE_RUBBER
+    w = 2 * np.pi * np.geomspace(*band, 60)
+    g = e0 + e1 * 1j * w / (1j * w + e1 / c1)
+    k = mount.complex_stiffness(w)
+    return float(np.real(np.sum(np.conj(g) * k)) / np.sum(np.abs(g) ** 2))
+
+
+def answer(
+    parts: Parts, fit: list[dict[str, np.ndarray]], nominal: dict[str, float], weight: float
+) -> tuple[dict[str, dict], dict[str, bool]]:
+    """The expected catalogue answer ``(effects, law_matches)`` from the truth's fit-log signals.
+
+    ``fit``: one signal dict per axle with ``susp_defl`` [m] and ``susp_vel`` [m/s];
+    ``nominal``: nominal quarter-car values (per axle: the diagnosis scales axles together).
+    """
+    expected, law = dict(parts.expected), dict(parts.law_matches)
+    c_nom = nominal["damping"]
+    c_true = c_nom * parts.scale["damping"]
+    v = np.concatenate([f["susp_vel"] for f in fit])
+    d = np.concatenate([f["susp_defl"] for f in fit])
+    viscous = parts.friction[3] * c_nom if parts.friction else 0.0
+    slopes = []
+    for side, sel in ((parts.rebound, v > 0), (parts.compression, v < 0)):
+        speed = np.abs(v[sel])
+        force = damper_force(side, c_true, speed) + viscous * speed
+        slopes.append(float(np.sum(speed * force) / np.sum(speed**2)))
+    sides_differ = abs(slopes[0] - slopes[1]) > SIDES_DIFFER * 0.5 * (slopes[0] + slopes[1])
+    exact_damper = all(s is None or s[0] == s[1] for s in (parts.rebound, parts.compression)) and not viscous
+    if sides_differ:
+        expected["damper_asymmetry"] = {"rebound_damping": slopes[0], "compression_damping": slopes[1]}
+        law["damper_asymmetry"] = exact_damper
+    else:
+        mean = float(np.sum(np.abs(v) * np.where(v > 0, slopes[0], slopes[1]) * np.abs(v)) / np.sum(v**2))
+        parts = replace(parts, scale=parts.scale | {"damping": mean / c_nom})
+        law["damping_error"] = exact_damper
+    fr = friction_law(parts, weight, c_nom)
+    if fr is not None:
+        dry = np.array([fr.dry(float(x)) for x in v])
+        g = np.tanh(v / CATALOGUE_FRICTION_SMOOTHING)
+        expected["coulomb_friction"] = {"friction_force": float(np.sum(g * dry) / np.sum(g * g))}
+        law["coulomb_friction"] = False
+    for stop in stop_laws(parts, nominal["spring_stiffness"] * parts.scale["spring_stiffness"]):
+        x = np.array([stop.engagement(float(q)) for q in d])
+        x = x[x > 0]
+        if x.size == 0:
+            continue
+        k = float(np.sum(x * stop.magnitude(x)) / np.sum(x * x))
+        name = "bump_stop" if stop.side == "compression" else "rebound_stop"
+        expected[name] = {"clearance": stop.clearance, "stiffness": k}
+        law[name] = stop.k3 == 0
+    mount = mount_law(parts)
+    if mount is not None:
+        mm = parts.mount[0] * nominal["unsprung_mass"] * parts.scale["unsprung_mass"]
+        expected["mount_viscoelasticity"] = {"mounted_mass": mm, "mount": {"alpha": equivalent_alpha(mount)}}
+        law["mount_viscoelasticity"] = False
+    for p in PARAMS:
+        s = parts.scale[p]
+        if abs(s - 1.0) > RELEVANT and not (p == "damping" and sides_differ):
+            expected[f"{p}_error"] = {p: nominal[p] * s}
+            law.setdefault(f"{p}_error", True)
+    for kind, values in (("gain", parts.chain.get("gains", {})), ("offset", parts.chain.get("offsets", {}))):
+        for ch, val in values.items():
+            expected[f"sensor_{kind}.{ch}"] = {kind: val}
+            law[f"sensor_{kind}.{ch}"] = True
+    return expected, {k: law[k] for k in expected}
