@@ -72,6 +72,7 @@ class EvalCallback(BaseCallback):
         self._t0 = time.time()
 
     def run_now(self) -> dict:
+        self.num_timesteps = self.model.num_timesteps  # also when called outside learn()
         reward, metrics = self.evaluate(self.model)
         entry = {"timesteps": int(self.num_timesteps), "wall_time_s": time.time() - self._t0,
                  "reward": float(reward), "passive_reward": self.passive,

@@ -15,13 +15,20 @@ name                               policy
                                    for the linear, unconstrained problem without road preview
 ``lqr-preview``                    sampled-data preview LQR of the env's objective, road 0.25 s
                                    ahead (``preview_times``, :mod:`.preview`), force clipped
+``mpc`` / ``mpc-preview``          constrained MPC of the same objective (force, slew-rate and
+                                   travel limits of the env; 0.2 s horizon; ``mpc-preview``
+                                   with 0.25 s of preview), :mod:`.mpc`, needs the ``mpc`` extra
 a run directory / ``model.zip``    a trained agent (:func:`~.learned.load_agent`)
 ``shipped``                        the agents shipped for this env id (``agents/models``)
+                                   and trained on the evaluated task; the others are skipped
+                                   with a message saying how to evaluate them
 =================================  ===========================================================
 """
 
 from __future__ import annotations
 
+import json
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -29,7 +36,7 @@ from typing import Any
 from .policy import Policy, passive_policy
 
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
-             "skyhook", "groundhook", "hybrid", "lqr", "lqr-preview")
+             "skyhook", "groundhook", "hybrid", "lqr", "lqr-preview", "mpc", "mpc-preview")
 """Baseline names accepted by :func:`make_policy`."""
 _TARGETS = {"optimised-passive": "reward", "optimised-passive-comfort": "comfort",
             "optimised-passive-road-holding": "road_holding"}
@@ -49,6 +56,38 @@ def shipped_agents(env_id: str) -> list[Path]:
     """Run directories of the shipped agents for ``env_id`` (sorted by name)."""
     base = models_dir() / env_slug(env_id)
     return sorted(p for p in base.iterdir() if (p / "model.zip").is_file()) if base.is_dir() else []
+
+
+OBSERVATION_KEYS = ("observations", "full_state")
+"""Env keywords that only change what an agent observes; every other keyword changes the task."""
+
+
+def task_kwargs(env_kwargs: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The keywords of ``env_kwargs`` that define the task (not :data:`OBSERVATION_KEYS`)."""
+    return {k: v for k, v in (env_kwargs or {}).items() if k not in OBSERVATION_KEYS}
+
+
+def shipped_for_task(env_id: str, env_kwargs: Mapping[str, Any] | None = None
+                     ) -> tuple[list[Path], list[tuple[Path, dict[str, Any]]]]:
+    """Shipped agents of ``env_id`` trained on the task ``env_kwargs`` defines, and the others
+    with their own task keywords."""
+    wanted = task_kwargs(env_kwargs)
+    same, other = [], []
+    for run in shipped_agents(env_id):
+        own = task_kwargs(json.loads((run / "config.json").read_text()).get("env_kwargs"))
+        if own == wanted:
+            same.append(run)
+        else:
+            other.append((run, own))
+    return same, other
+
+
+def skipped_message(run: Path, own: Mapping[str, Any], evaluated: Mapping[str, Any] | None) -> str:
+    """Why a shipped agent is left out, and how to evaluate it on its own task."""
+    return (f"skipping shipped agent {run.name!r}: trained with the task keywords "
+            f"{json.dumps(dict(own)) if own else 'of the defaults'}, not "
+            f"{json.dumps(task_kwargs(evaluated)) if task_kwargs(evaluated) else 'the defaults'}; "
+            f"to evaluate it: --env-kwargs '{json.dumps(dict(own))}'")
 
 
 def make_policy(name: str, env_id: str, env_kwargs: Mapping[str, Any] | None = None) -> list[Policy]:
@@ -78,10 +117,19 @@ def make_policy(name: str, env_id: str, env_kwargs: Mapping[str, Any] | None = N
 
         dt = float((env_kwargs or {}).get("dt", 0.01))
         return [LQRPreviewPolicy(horizon=dt * max(1, round(PREVIEW_HORIZON / dt)), dt=dt)]
+    if name in ("mpc", "mpc-preview"):
+        from .mpc import MPCPolicy
+        from .preview import PREVIEW_HORIZON
+
+        dt = float((env_kwargs or {}).get("dt", 0.01))
+        preview = dt * max(1, round(PREVIEW_HORIZON / dt)) if name == "mpc-preview" else 0.0
+        return [MPCPolicy(horizon=max(1, round(0.2 / dt)), preview=preview, dt=dt)]
     if name == "shipped":
-        runs = shipped_agents(env_id)
+        runs, others = shipped_for_task(env_id, env_kwargs)
+        for run, own in others:
+            print(skipped_message(run, own, env_kwargs), file=sys.stderr)
         if not runs:
-            raise ValueError(f"no shipped agents for {env_id} in {models_dir()}")
+            raise ValueError(f"no shipped agents for {env_id} trained on this task in {models_dir()}")
         return [load_agent(r, name=f"sac-{r.name}") for r in runs]
     path = Path(name)
     if path.exists():

@@ -30,6 +30,10 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+TRAIN_EXTRA = ("stable_baselines3", "torch", "tensorboard")
+"""Top-level modules of the optional ``[train]`` dependencies (trained agents, training)."""
+
+
 def _available() -> dict[str, tuple[str, str]]:
     """Subcommands whose module is installed (lets optional pieces ship independently)."""
     found = {}
@@ -73,6 +77,13 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except (ValueError, FileNotFoundError) as exc:
         print(f"suspension-gym {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except ModuleNotFoundError as exc:
+        if exc.name not in TRAIN_EXTRA:
+            raise
+        print(f"suspension-gym {args.command}: error: this needs the [train] extra ({exc.name} is not "
+              "installed): pip install 'suspension-gym[train]' (see the README for a CPU-only torch)",
+              file=sys.stderr)
         return 2
 
 

@@ -2,8 +2,9 @@
 
 Runs the standard suite (by default its first 3 seeds) on the environment's defaults with
 the passive vehicle, the optimised passive damper, skyhook, LQR and every agent shipped for
-that environment (agents/models/<env>/...), prints the overview table and writes
-results.json, results.md and the plots to --out. No training needed.
+that environment and trained on its defaults (agents/models/<env>/...), prints the overview
+table and writes results.json, results.md and the plots to --out. No training needed; without
+the [train] extra (Stable-Baselines3) it runs the baselines alone and says so.
 """
 
 from __future__ import annotations
@@ -23,18 +24,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import importlib.util
     import time
 
-    from .catalog import shipped_agents
+    from .catalog import shipped_for_task, skipped_message
     from .evaluate_cmd import run_evaluation
     from .learned import load_agent
     from .report import overview_table
 
     t0 = time.time()
     # Only agents trained on the defaults: variants (other effects, vehicles) need their own env.
-    agents = [load_agent(r, name=f"sac-{r.name}") for r in shipped_agents(args.env) if not _needs_kwargs(r)]
-    if not agents:
-        print(f"no shipped agents for {args.env}; evaluating the baselines only")
+    runs, others = shipped_for_task(args.env)
+    agents = []
+    if runs and importlib.util.find_spec("stable_baselines3") is None:
+        print("the trained agents need the [train] extra (stable-baselines3 is not installed): "
+              "evaluating the baselines alone; pip install 'suspension-gym[train]' to include them")
+    else:
+        agents = [load_agent(r, name=f"sac-{r.name}") for r in runs]
+        for run, own in others:
+            print(skipped_message(run, own, None))
+        if not agents:
+            print(f"no shipped agents for {args.env}; evaluating the baselines only")
     results = run_evaluation(args.env, args.policies, args.out, scenarios=args.scenarios, seeds=args.seeds,
                              progress=not args.no_progress, extra_policies=agents)
     print(overview_table(results))
@@ -45,11 +55,3 @@ def run(args: argparse.Namespace) -> int:
           "results.md and the plots")
     return 0
 
-
-def _needs_kwargs(run_dir) -> bool:
-    """Whether a shipped agent was trained with keywords that change the task (not the observations)."""
-    import json
-
-    cfg = json.loads((run_dir / "config.json").read_text())
-    task = {k: v for k, v in cfg.get("env_kwargs", {}).items() if k not in ("observations", "full_state")}
-    return bool(task)

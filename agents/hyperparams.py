@@ -83,6 +83,10 @@ def validate(algo: str, section: Mapping[str, Any], origin: str = "<config>") ->
     if section.get("action") not in (None, "absolute", "increment", "lqr_residual"):
         raise ValueError(f"{origin}: action must be absolute, increment or lqr_residual, "
                          f"got {section['action']!r}")
+    for key in ("n_timesteps", "n_envs"):
+        value = section.get(key)
+        if value is not None and not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+            raise ValueError(f"{origin}: {key} must be a positive integer, got {value!r}")
     for key in ("env_kwargs", "train_env_kwargs", "policy_kwargs"):
         if key in section and not isinstance(section[key], Mapping):
             raise ValueError(f"{origin}: {key} must be a mapping")

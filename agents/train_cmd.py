@@ -16,20 +16,50 @@ import shlex
 import sys
 
 
+def positive_int(text: str) -> int:
+    """argparse type: an integer >= 1 (a usage error otherwise)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
+    return value
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--algo", choices=("sac", "td3", "ppo"), default="sac",
                         help="algorithm (default sac)")
-    parser.add_argument("--env", default="suspension_gym/QuarterCar-v0", help="environment id")
+    parser.add_argument("--env", default=None,
+                        help="environment id, e.g. suspension_gym/QuarterCar-v0 (required unless --resume)")
     parser.add_argument("--config", default=None,
                         help="hyperparameter YAML (default configs/agents/<algo>.yaml)")
     parser.add_argument("--experiment", default=None,
                         help="config key to use instead of the env id (a named variant)")
     parser.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
-    parser.add_argument("--timesteps", type=int, default=None, help="total environment steps")
-    parser.add_argument("--n-envs", type=int, default=None, help="sub-environments of the vector env")
+    parser.add_argument("--timesteps", type=positive_int, default=None,
+                        help="total environment steps (default: the config's n_timesteps, e.g. 200000 "
+                             "for SAC on QuarterCar-v0). SB3 trains whole rollouts, so the count is "
+                             "rounded up to a multiple of one rollout, which is also the minimum: "
+                             "n_steps x n_envs for PPO (8192 with the shipped config), "
+                             "train_freq x n_envs for SAC/TD3 (4); the plan line and the progress "
+                             "bar show the steps that will run")
+    parser.add_argument("--n-envs", type=positive_int, default=None,
+                        help="sub-environments of the vector env (default: the config's n_envs)")
     parser.add_argument("--out", default=None, help="run directory (default runs/<algo>_<env>_s<seed>)")
-    parser.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR")
+    parser.add_argument("--resume", default=None, metavar="DIR",
+                        help="continue the run in DIR (appends to its command.txt and tb/progress.csv)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def require_training_extra() -> None:
+    """Fail before anything is written when the ``[train]`` dependencies are missing (the
+    command line reports the extra to install, exit 2)."""
+    import importlib.util
+
+    for module in ("stable_baselines3", "torch"):
+        if importlib.util.find_spec(module) is None:
+            raise ModuleNotFoundError(f"No module named {module!r}", name=module)
 
 
 def default_run_dir(algo: str, key: str, seed: int) -> str:
@@ -46,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
 
     command = "suspension-gym train " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(
         sys.argv) > 1 else "suspension-gym train"
+    require_training_extra()
     if args.resume:
         run_dir = Path(args.resume)
         cfg_file = run_dir / CONFIG_FILE
@@ -59,6 +90,8 @@ def run(args: argparse.Namespace) -> int:
                           progress=not args.no_progress)
         trainer.setup(resume=True)
     else:
+        if args.env is None:
+            raise ValueError("--env is required (e.g. --env suspension_gym/QuarterCar-v0), or --resume DIR")
         key = args.experiment or args.env
         hp = resolve_config(args.algo, args.env, args.config, args.experiment,
                             {"n_timesteps": args.timesteps, "n_envs": args.n_envs})
@@ -68,6 +101,11 @@ def run(args: argparse.Namespace) -> int:
                              f"use --resume {run_dir} or another --out")
         trainer = Trainer(args.algo, hp, run_dir, args.seed, command=command, progress=not args.no_progress)
         trainer.setup()
+    done, planned = int(trainer.model.num_timesteps), trainer.planned_total()
+    print(f"training {trainer.algo} on {trainer.env_id} (seed {trainer.seed}, n_envs "
+          f"{trainer.hp.get('n_envs', 1)}): {planned - done} steps to {planned}"
+          + (f" (asked {trainer.total}: rounded up to whole rollouts of {trainer.rollout_steps()})"
+             if planned != max(trainer.total, done) else "") + f", run directory {run_dir}", flush=True)
     status = trainer.learn()
     last = trainer.history[-1] if trainer.history else None
     print(f"{status}: {trainer.model.num_timesteps} steps, run directory {run_dir}")

@@ -5,14 +5,14 @@ A run directory holds:
 =========================  ====================================================================
 ``config.json``            resolved configuration: algo, env id and keywords, hyperparameters,
                            seed, timesteps, package versions
-``command.txt``            the exact command line
+``command.txt``            the exact command lines, one per start (a resume appends its own)
 ``model.zip``              final model (also written on Ctrl-C)
 ``vecnormalize.pkl``       SB3 VecNormalize statistics (for ``--resume``)
 ``obs_stats.json``         the same observation statistics as JSON (for evaluation)
 ``best_model.zip``         best periodic evaluation (+ ``best_obs_stats.json``)
 ``evaluations.json``       periodic evaluation vs the passive vehicle on held-out seeds
 ``checkpoints/``           ``model_<steps>.zip``, ``vecnormalize_<steps>.pkl``, replay buffer
-``tb/``                    TensorBoard logs
+``tb/``                    TensorBoard logs; ``progress.csv``, appended to by every resume
 ``train_log.json``         wall time, steps, status (finished / interrupted)
 =========================  ====================================================================
 
@@ -134,6 +134,7 @@ class Trainer:
         self.venv = None
         self.history: list[dict] = []
         self.wall_before = 0.0
+        self.resumed = False
 
     # --- construction ------------------------------------------------------------------
     def _normalize(self, venv, load_from: Path | None):
@@ -175,6 +176,7 @@ class Trainer:
             stats = ckpt[1] if ckpt else self.run_dir / NORMALIZE_FILE
         self.venv = self._normalize(venv, stats)
         if resume:
+            self.resumed = True
             model_file = ckpt[0] if ckpt else self.run_dir / MODEL_FILE
             if not model_file.is_file():
                 raise FileNotFoundError(f"nothing to resume in {self.run_dir}")
@@ -199,9 +201,27 @@ class Trainer:
         self.model.set_logger(self._logger())
 
     def _logger(self):
-        from stable_baselines3.common.logger import configure
+        from stable_baselines3.common.logger import Logger, make_output_format
 
-        return configure(str(self.run_dir / "tb"), ["csv", "tensorboard"])
+        folder = self.run_dir / "tb"
+        folder.mkdir(parents=True, exist_ok=True)
+        return Logger(str(folder), [appending_csv(str(folder / "progress.csv")),
+                                    make_output_format("tensorboard", str(folder))])
+
+    def rollout_steps(self) -> int:
+        """Environment steps of one SB3 rollout: SB3 checks the step budget only between
+        rollouts, so it trains a whole number of them (at least one)."""
+        m = self.model
+        if hasattr(m, "n_steps"):  # on-policy (PPO): n_steps per sub-environment
+            return int(m.n_steps * m.n_envs)
+        freq = m.train_freq  # off-policy: train_freq vector steps (or whole episodes)
+        return int(freq.frequency * m.n_envs) if freq.unit.value == "step" else int(m.n_envs)
+
+    def planned_total(self) -> int:
+        """The step count the run will reach: ``n_timesteps`` rounded up to whole rollouts."""
+        done, chunk = int(self.model.num_timesteps), self.rollout_steps()
+        remaining = self.total - done
+        return done if remaining <= 0 else done + -(-remaining // chunk) * chunk
 
     def _latest_checkpoint(self) -> tuple[Path, Path] | None:
         ck = self.run_dir / "checkpoints"
@@ -245,7 +265,9 @@ class Trainer:
                "n_timesteps": self.total, "hyperparams": self.hp, "versions": _versions(),
                "name": self.run_dir.name}
         write_json_atomic(self.run_dir / CONFIG_FILE, cfg)
-        write_text_atomic(self.run_dir / "command.txt", self.command + "\n")
+        history = self.run_dir / "command.txt"
+        before = history.read_text() if self.resumed and history.is_file() else ""
+        write_text_atomic(history, before + self.command + "\n")
 
     # --- running -----------------------------------------------------------------------
     def _evaluator(self):
@@ -283,7 +305,7 @@ class Trainer:
                                                          "best_obs_stats.json"), self.history)
             callbacks.append(evaluator)
         callbacks.append(CheckpointCallback(int(self.hp.get("checkpoint_freq", 50_000)), self.checkpoint))
-        callbacks.append(ProgressCallback(self.total, evaluator, disable=not self.progress))
+        callbacks.append(ProgressCallback(self.planned_total(), evaluator, disable=not self.progress))
         remaining = self.total - int(self.model.num_timesteps)
         status = "finished"
         t0 = time.time()
@@ -294,6 +316,8 @@ class Trainer:
                                  tb_log_name="run")
             if evaluator is not None and (not evaluator.history
                                           or evaluator.history[-1]["timesteps"] != self.model.num_timesteps):
+                # Bound here too: when nothing was left to train, learn() never bound it.
+                evaluator.init_callback(self.model)
                 evaluator.run_now()
         except KeyboardInterrupt:
             status = "interrupted"
@@ -309,6 +333,24 @@ class Trainer:
                 "steps_per_s": self.model.num_timesteps / wall if wall > 0 else None,
                 "seed": self.seed, "algo": self.algo, "env_id": self.env_id})
         return status
+
+
+def appending_csv(filename: str):
+    """SB3's CSV output (``tb/progress.csv``) continuing an existing file: its rows are kept
+    and its header's columns come first. (SB3's own constructor truncates the file, so the
+    writer is set up here with the four attributes its constructor sets.)"""
+    from stable_baselines3.common.logger import CSVOutputFormat
+
+    path = Path(filename)
+    if not (path.is_file() and path.stat().st_size):
+        return CSVOutputFormat(filename)
+    out = CSVOutputFormat.__new__(CSVOutputFormat)
+    out.file = open(filename, "r+")  # the writer owns it and closes it
+    header = out.file.readline().rstrip("\n")
+    out.keys = header.split(",") if header else []
+    out.separator, out.quotechar = ",", '"'
+    out.file.seek(0, 2)  # append after the existing rows
+    return out
 
 
 def _sigterm_as_interrupt():
