@@ -30,6 +30,30 @@ from scipy import signal as sps
 
 from .weighting import _natural_frequency, analog_sections, canonical_name
 
+WEIGHTING_TOP_BAND_HZ = 80.0
+"""Highest one-third-octave band of Wk and Wd in ISO 2631-1 (Table 3) [Hz]: a record sampled
+below twice this misses part of what the weighting weighs."""
+
+WEIGHTING_PEAK_HZ = {"Wk": 8.0, "Wd": 2.0}
+"""Upper end of each weighting's plateau [Hz] (Wk 4-8 Hz, Wd 0.5-2 Hz): below twice this a
+record cannot hold the band the weighting weighs most (e.g. a time column in milliseconds)."""
+
+
+def weighting_rate_check(fs: float, weighting: str) -> str | None:
+    """Raise ``ValueError`` for a sample rate [Hz] below twice :data:`WEIGHTING_PEAK_HZ`;
+    return a warning (text) below twice :data:`WEIGHTING_TOP_BAND_HZ`; None when fine."""
+    family = "Wd" if canonical_name(weighting).startswith("Wd") else "Wk"
+    peak = WEIGHTING_PEAK_HZ[family]
+    if fs < 2.0 * peak:
+        raise ValueError(f"sampled at {fs:.6g} Hz (time step {1.0 / fs:.6g} s): too slow to hold "
+                         f"the band up to {peak:g} Hz where {family} weighs most; is the time in "
+                         "milliseconds? It must be in seconds")
+    if fs < 2.0 * WEIGHTING_TOP_BAND_HZ:
+        return (f"sampled at {fs:.6g} Hz: the {family} weighting reaches {WEIGHTING_TOP_BAND_HZ:g} Hz, "
+                f"the record only {fs / 2:.6g} Hz, so a_w, VDV and MTVV miss the content above")
+    return None
+
+
 ACCURATE_UP_TO_HZ = 100.0
 """Highest frequency [Hz] for which :func:`weighted` keeps its 0.5 % accuracy target."""
 

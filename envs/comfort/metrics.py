@@ -170,7 +170,8 @@ def running_rms(a_w, fs: float, *, tau: float = 1.0, method: str = "linear",
     elif method == "linear":
         n_win = round(tau * fs)
         if n_win < 1:
-            raise ValueError(f"tau = {tau} s is shorter than one sample at {fs} Hz")
+            raise ValueError(f"tau = {tau} s is shorter than one sample ({1.0 / fs:g} s at {fs:g} Hz): "
+                             "are the times in seconds?")
         if n_win > x.shape[-1]:
             raise ValueError(f"record of {x.shape[-1] / fs:g} s is shorter than tau = {tau} s")
         csum = np.concatenate([np.zeros((*x.shape[:-1], 1)), np.cumsum(sq, axis=-1)], axis=-1)

@@ -44,7 +44,8 @@ def run_cli(capsys, *argv):
 
 def test_table(good_csv, capsys):
     rc, out, err = run_cli(capsys, good_csv)
-    assert rc == 0 and err == ""
+    # The only warning: 100 Hz holds the weighting up to 50 Hz, not its 80 Hz band.
+    assert rc == 0 and err.count("warning") == 1 and "reaches 80 Hz, the record only 50 Hz" in err
     _, a, _ = signals()
     expected = comfort_report(np.round(a, 6), FS, "Wk")
     line = next(ln for ln in out.splitlines() if ln.startswith("az_front"))
