@@ -214,7 +214,10 @@ def build_truth(parts: Parts, nominal: Vehicle) -> QuarterTruth | HalfTruth:
     if nominal.model == "quarter_car":
         ms, mu = p.sprung_mass * s["sprung_mass"], p.unsprung_mass * s["unsprung_mass"]
         w = (ms + mu) * G
-        corner = _corner(parts, p.unsprung_mass, p.spring_stiffness, p.damping, p.tire_stiffness, w, w)
+        w_nominal = (p.sprung_mass + p.unsprung_mass) * G  # friction levels: fractions of the nominal load
+        corner = _corner(
+            parts, p.unsprung_mass, p.spring_stiffness, p.damping, p.tire_stiffness, w, w_nominal
+        )
         app = None
         if parts.appendage:
             ma = parts.appendage[0] * ms
@@ -232,7 +235,10 @@ def build_truth(parts: Parts, nominal: Vehicle) -> QuarterTruth | HalfTruth:
         (p.cg_to_front_axle, p.cg_to_rear_axle, p.front_seat_offset, p.rear_seat_offset),
     )
     corners = []
-    for end, strut_load in zip(("front", "rear"), half.axle_static_loads()):
+    loads = half.axle_static_loads()
+    # Friction levels are fractions of the nominal front wheel load on both axles (one level fitted).
+    reference = _front_wheel_load(p)
+    for end, strut_load in zip(("front", "rear"), loads):
         mu = getattr(p, f"{end}_unsprung_mass")
         static = strut_load + mu * s["unsprung_mass"] * G
         corners.append(
@@ -243,7 +249,7 @@ def build_truth(parts: Parts, nominal: Vehicle) -> QuarterTruth | HalfTruth:
                 getattr(p, f"{end}_damping"),
                 getattr(p, f"{end}_tire_stiffness"),
                 static,
-                static,
+                reference,
             )
         )
     return HalfTruth(
@@ -278,7 +284,22 @@ def nominal_values(nominal: Vehicle) -> tuple[dict[str, float], float]:
         }
         return vals, (p.sprung_mass + p.unsprung_mass) * G
     vals = {k: float(getattr(p, HALF_FIELDS[k][0])) for k in HALF_FIELDS}
-    return vals, float(build_truth(Parts(), nominal).front.tyre.static_load)
+    return vals, _front_wheel_load(p)
+
+
+def _front_wheel_load(p) -> float:
+    """Static front tyre load of the nominal half car [N]."""
+    body = HalfTruth(
+        p.body_mass,
+        p.pitch_inertia,
+        None,
+        None,
+        (p.front_seat_mass, p.rear_seat_mass),
+        (1.0, 1.0),
+        (1.0, 1.0),
+        (p.cg_to_front_axle, p.cg_to_rear_axle, p.front_seat_offset, p.rear_seat_offset),
+    )
+    return body.axle_static_loads()[0] + p.front_unsprung_mass * G
 
 
 def generate_case(

@@ -273,3 +273,15 @@ def test_half_car_static_loads_balance_moments():
     f, r = car.axle_static_loads()
     assert f + r == pytest.approx((p.body_mass + 150.0) * G)
     assert f * 1.2 - r * 1.3 + 80.0 * G * 0.3 + 70.0 * G * 1.0 == pytest.approx(0.0, abs=1e-6)
+
+
+def test_half_car_truth_wheel_loads_match_the_project_model():
+    from suspension_gym.envs.diagnosis.family_cases import build_truth
+    from suspension_gym.envs.diagnosis.truth_cases import Parts
+    from suspension_gym.envs.physics.models import build_model
+
+    vehicle = _half_vehicle()
+    truth = build_truth(Parts(), vehicle)
+    loads = build_model(vehicle.params).static_tire_loads
+    assert [truth.front.tyre.static_load, truth.rear.tyre.static_load] == pytest.approx(list(loads))
+
