@@ -7,7 +7,8 @@ does not depend on what is observed, so their scores compare directly with agent
 see only the default sensors.
 
 Forces are mapped to the action space of the environment's actuator: divided by
-``max_force`` and clipped for a force actuator ("clipped LQR" whenever the limit binds);
+``max_force`` and clipped for a force actuator ("clipped LQR" whenever the limit binds; the
+policy counts the commands it clipped, :attr:`FullStatePolicy.clip_share`);
 turned into the dissipative damping closest to the desired force for a semi-active damper
 (:func:`~.classical.semi_active_damping`, the clipped-optimal semi-active law).
 """
@@ -39,6 +40,7 @@ class FullStatePolicy(Policy):
         self._semi = act["type"] == "semi_active"
         self._max_force = act["max_force"]
         self._c_range = act["damping_range"]
+        self.clip_count, self.act_count = 0, 0
         core = envtools.core_of(env)
         system = core.asm.sim.system
         corners = core.asm.corners
@@ -64,7 +66,18 @@ class FullStatePolicy(Policy):
             a = 2.0 * (c - lo) / np.where(hi > lo, hi - lo, 1.0) - 1.0
         else:
             a = force / self._max_force
+            # The env sees only in-range actions, so the policy counts its own clipping.
+            self.clip_count += int(np.count_nonzero(np.abs(a) > 1.0))
+            self.act_count += int(a.size)
         return np.clip(a, -1.0, 1.0).astype(np.float32).reshape(*lead, -1)
+
+    @property
+    def clip_share(self) -> float | None:
+        """Share of the force commands since the last :meth:`reset` that this policy clipped to
+        the force limit itself (the env's ``clipped_actions`` cannot see them); None before any
+        action and for the semi-active actuator."""
+        n = getattr(self, "act_count", 0)
+        return None if n == 0 or self._semi else self.clip_count / n
 
     def velocities(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(body at the strut, lower mass, relative) velocities [m/s], each (M, n_corners)."""
@@ -74,7 +87,10 @@ class FullStatePolicy(Policy):
 
 
 class LQRPolicy(FullStatePolicy):
-    """Sampled-data LQR of the environment's quadratic objective (see :mod:`.lqr`).
+    """Sampled-data LQR of the environment's quadratic objective (see :mod:`.lqr`): the optimum
+    of the linear, unconstrained problem without road preview (full state, force unlimited);
+    on an env with force or slew limits, nonlinear effects or a road preview it is a baseline,
+    not a bound.
 
     The gain is designed on the first :meth:`reset` from that environment's own system and
     reward rows (and re-designed if the policy is reset on a differently configured env).

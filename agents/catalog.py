@@ -15,6 +15,9 @@ name                               policy
                                    for the linear, unconstrained problem without road preview
 ``lqr-preview``                    sampled-data preview LQR of the env's objective, road 0.25 s
                                    ahead (``preview_times``, :mod:`.preview`), force clipped
+``mpc`` / ``mpc-preview``          constrained MPC of the same objective (force, slew-rate and
+                                   travel limits of the env; 0.2 s horizon; ``mpc-preview``
+                                   with 0.25 s of preview), :mod:`.mpc`, needs the ``mpc`` extra
 a run directory / ``model.zip``    a trained agent (:func:`~.learned.load_agent`)
 ``shipped``                        the agents shipped for this env id (``agents/models``)
                                    and trained on the evaluated task; the others are skipped
@@ -33,7 +36,7 @@ from typing import Any
 from .policy import Policy, passive_policy
 
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
-             "skyhook", "groundhook", "hybrid", "lqr", "lqr-preview")
+             "skyhook", "groundhook", "hybrid", "lqr", "lqr-preview", "mpc", "mpc-preview")
 """Baseline names accepted by :func:`make_policy`."""
 _TARGETS = {"optimised-passive": "reward", "optimised-passive-comfort": "comfort",
             "optimised-passive-road-holding": "road_holding"}
@@ -114,6 +117,13 @@ def make_policy(name: str, env_id: str, env_kwargs: Mapping[str, Any] | None = N
 
         dt = float((env_kwargs or {}).get("dt", 0.01))
         return [LQRPreviewPolicy(horizon=dt * max(1, round(PREVIEW_HORIZON / dt)), dt=dt)]
+    if name in ("mpc", "mpc-preview"):
+        from .mpc import MPCPolicy
+        from .preview import PREVIEW_HORIZON
+
+        dt = float((env_kwargs or {}).get("dt", 0.01))
+        preview = dt * max(1, round(PREVIEW_HORIZON / dt)) if name == "mpc-preview" else 0.0
+        return [MPCPolicy(horizon=max(1, round(0.2 / dt)), preview=preview, dt=dt)]
     if name == "shipped":
         runs, others = shipped_for_task(env_id, env_kwargs)
         for run, own in others:

@@ -118,13 +118,30 @@ class PreviewProblem:
         w = np.array([float(objective.outputs.get(o, 0.0)) for o in self.outputs])
         return w, np.diag(np.asarray(objective.effort, dtype=float))
 
-    def gain(self, objective: QuadraticObjective) -> np.ndarray:
-        """Optimal gain ``u = -K X`` [N] (n_act, n_xi + N) for ``objective`` (DARE)."""
+    def stage_cost(self, objective: QuadraticObjective) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(Q, R, S)``: the expected cost of one step is ``X'QX + u'Ru + 2 X'Su`` + noise."""
         w, Ru = self._weights(objective)
         Mw = self.Mx.T * w
-        Q, R, S = Mw @ self.Mx, (self.Du.T * w) @ self.Du + Ru, Mw @ self.Du
+        return Mw @ self.Mx, (self.Du.T * w) @ self.Du + Ru, Mw @ self.Du
+
+    def riccati(self, objective: QuadraticObjective) -> tuple[np.ndarray, np.ndarray]:
+        """``(K, P)``: optimal gain ``u = -K X`` [N] (n_act, n_xi + N) and cost-to-go matrix
+        ``P`` (``X'PX``) of ``objective`` (DARE)."""
+        Q, R, S = self.stage_cost(objective)
         P = solve_discrete_are(self.Phi, self.Gamma, Q, R, s=S)
-        return np.linalg.solve(R + self.Gamma.T @ P @ self.Gamma, self.Gamma.T @ P @ self.Phi + S.T)
+        K = np.linalg.solve(R + self.Gamma.T @ P @ self.Gamma, self.Gamma.T @ P @ self.Phi + S.T)
+        return K, P
+
+    def gain(self, objective: QuadraticObjective) -> np.ndarray:
+        """Optimal gain ``u = -K X`` [N] (n_act, n_xi + N) for ``objective`` (DARE)."""
+        return self.riccati(objective)[0]
+
+    def state(self, x: np.ndarray, road: np.ndarray, preview: np.ndarray) -> np.ndarray:
+        """``X`` (M, n_xi + N) from states (M, n_x), road (M, 1) [m] and relative previews
+        (M, N) [m] (``p_k = r(t + k dt) - r(t)``)."""
+        xi = np.concatenate([x, road], axis=1) @ self.aug.V
+        d = np.diff(preview, axis=1, prepend=0.0) if preview.shape[1] else preview
+        return np.concatenate([xi, d], axis=1)
 
     def mean_squares(self, gain: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """(stationary mean square of each output at the end of a step, of each command [N^2])
