@@ -192,7 +192,8 @@ class BatchedSuspension:
         self.clipped[cols] = 0
         if self._prev.size:
             # Distances in channel-0 samples (the front road, one every q0 physics steps).
-            dist = np.where(self._prev_timed[:, None], self._prev[:, None] * speeds[None, :], self._prev[:, None])
+            dist = np.where(self._prev_timed[:, None], self._prev[:, None] * speeds[None, :],
+                            self._prev[:, None])
             off = dist / (speeds[None, :] * self.asm.sim.h * self._q0)
             whole = np.floor(off)
             self._prev_i[:, cols] = whole.astype(np.int64)
@@ -260,51 +261,95 @@ class BatchedSuspension:
 
         ``active`` (N,) bool marks vehicles in an episode; the others (about to be reset)
         are stepped too, but no episode end is reported for them.
+
+        The step: observe what the actuator acts on and act, integrate the plant over the
+        step, reward (the task's terms on the outputs at its end), terminate, then the
+        observation of the new state and the metrics of the episodes that ended.
         """
-        a = action
+        a, clipped = self._checked(action)
+        t = self.tick
+        out = self._integrate(self._actuator_input(a), t)
+        quad, hit = self._cost_terms(out)
+        self.records.write(t, out[self.layout.rec])
+        self.tick = t + 1
+        terminated, truncated, penalties = self._terminate(out, hit, t + 1)
+        reward = quad[-1] if penalties is None else quad[-1] + penalties["liftoff"] + penalties["termination"]
+        obs = self._observe_step(out, t)
+        metrics, idx = None, None
+        if hit or truncated is not self._false:
+            metrics, idx = self._episode_ends(terminated | truncated, active)
+        return StepResult(obs, reward, terminated, truncated, quad, penalties, clipped, metrics, idx)
+
+    def _checked(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The action clipped to [-1, 1] and the elements clipped per vehicle; ValueError if
+        not finite."""
         if self._small:
             # NaN or inf make the sum non-finite (a huge finite action too: the slow path sorts
             # that out); min/max are plain Python on a handful of floats.
             vals = a.ravel().tolist()
-            ok = math.isfinite(sum(vals)) and min(vals) >= -1.0 and max(vals) <= 1.0
-        else:
-            ok = a.min() >= -1.0 and a.max() <= 1.0
-        clipped = self._zeros
-        if not ok:
-            if not np.isfinite(a).all():
-                raise ValueError(f"actions must be finite, got {a.tolist()}")
-            clipped = np.count_nonzero((a < -1.0) | (a > 1.0), axis=1)
-            self.clipped += clipped
-            a = np.clip(a, -1.0, 1.0)
-        plant, lay = self.plant, self.layout
+            if math.isfinite(sum(vals)) and min(vals) >= -1.0 and max(vals) <= 1.0:
+                return a, self._zeros
+        elif a.min() >= -1.0 and a.max() <= 1.0:
+            return a, self._zeros
+        if not np.isfinite(a).all():
+            raise ValueError(f"actions must be finite, got {a.tolist()}")
+        clipped = np.count_nonzero((a < -1.0) | (a > 1.0), axis=1)
+        self.clipped += clipped
+        return np.clip(a, -1.0, 1.0), clipped
+
+    def _actuator_input(self, a: np.ndarray) -> np.ndarray:
+        """Actuator input (n_act, N): the force command / max_force, or for the semi-active
+        damper the force of the commanded damping at the strut velocity at the start of the step."""
         if self.semi:
-            # Damping from the action, force from the velocity at the start of the step.
-            u = -(self._c_lo + (a.T + 1.0) * self._c_half) * plant.out[self._vel_rows]
-        else:
-            u = a.T
-        t = self.tick
+            return -(self._c_lo + (a.T + 1.0) * self._c_half) * self.plant.out[self._vel_rows]
+        return a.T
+
+    def _integrate(self, u: np.ndarray, t: int) -> np.ndarray:
+        """The plant over step ``t`` with this step's road samples; its output block at the end."""
+        plant = self.plant
         self.ring.read(t, plant.window)
         plant.step(u)
-        out = plant.out
+        return plant.out
+
+    def _cost_terms(self, out: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Per-step costs by term (rows of :data:`~.task.TERMS`, then minus their sum: the
+        reward before penalties) and whether any vehicle reached a travel or lift-off limit.
+
+        Squares the cost rows of ``out`` (the travel ramps clamped at 0 first, in place)."""
+        lay = self.layout
         if self.n == 1:
             # One vehicle: the limit rows as Python floats tell whether any travel ramp is
             # positive (else its penalty is 0 and the ramps can stay out of the squares) and
             # whether a limit is reached.
             lim = out[lay.limits, 0].tolist()
-            hit = max(lim) > 1.0
             if max(lim[:self._n_travel]) > 0.0:
                 np.maximum(out[lay.travel], 0.0, out=out[lay.travel])
-                quad = self._term_w @ np.square(out[lay.cost])
-            else:
-                quad = self._term_w_quad @ np.square(out[self._cost_quad])
-        else:
-            travel = out[lay.travel]
-            np.maximum(travel, 0.0, out=travel)
-            sq = np.square(out[lay.cost], out=self._sq)
-            quad = matmul_columns(self._term_w, sq, np.empty((self._term_w.shape[0], self.n)))
-            hit = out[lay.limits].max() > 1.0
-        reward = quad[-1]
-        self.records.write(t, out[lay.rec])
+                return self._term_w @ np.square(out[lay.cost]), max(lim) > 1.0
+            return self._term_w_quad @ np.square(out[self._cost_quad]), max(lim) > 1.0
+        travel = out[lay.travel]
+        np.maximum(travel, 0.0, out=travel)
+        sq = np.square(out[lay.cost], out=self._sq)
+        quad = matmul_columns(self._term_w, sq, np.empty((self._term_w.shape[0], self.n)))
+        return quad, out[lay.limits].max() > 1.0
+
+    def _terminate(self, out: np.ndarray, hit: bool, tick: int
+                   ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray] | None]:
+        """(terminated, truncated, penalties or None) after the step that ends at ``tick``."""
+        terminated = truncated = self._false
+        penalties = None
+        if hit:  # which limits, and the task's rules (:meth:`~.task.Task.end`)
+            lay = self.layout
+            lift = out[lay.travel.stop:lay.limits.stop]
+            lift_hit = (lift.max(axis=0) if lift.shape[0] > 1 else lift[0]) > 1.0
+            travel_hit = out[lay.travel].max(axis=0) > 1.0 if self.task.travel_terminates else None
+            remaining = self.T - (tick - self.first_tick)
+            terminated, penalties = self.task.end(travel_hit, lift_hit, remaining, self._zero_f, self._false)
+        if tick >= self._next_end:
+            truncated = self.end_tick <= tick
+        return terminated, truncated, penalties
+
+    def _observe_step(self, out: np.ndarray, t: int) -> np.ndarray:
+        """Observations (N, n_obs) at the end of step ``t``, through the sensor delay line."""
         if self._plain_obs:
             obs = self._observe(out, slice(None), 0, 0)
         else:
@@ -312,34 +357,18 @@ class BatchedSuspension:
         if self.hist is not None:
             self.hist[t % (self.D + 1)] = obs
             obs = self.hist[(t - self.D) % (self.D + 1)].copy()
-        self.tick = t + 1
-        terminated = truncated = self._false
-        penalties = None
-        if hit:
-            terminated, penalties = self._limits(out)
-            reward = reward + penalties["liftoff"] + penalties["termination"]
-        if t + 1 >= self._next_end:
-            truncated = self.end_tick <= t + 1
-        metrics, idx = None, None
-        if hit or truncated is not self._false:
-            ended = terminated | truncated
-            if active is not None:
-                ended &= active
-            if ended.any():
-                idx = np.flatnonzero(ended)
-                metrics = self.records.metrics(idx, self.first_tick[idx], self.tick, self.asm,
-                                               self.static_loads, self.dt, self.clipped)
-        return StepResult(obs, reward, terminated, truncated, quad, penalties, clipped, metrics, idx)
+        return obs
 
-    def _limits(self, out: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Termination flags and penalties once some vehicle reached a travel or lift-off limit
-        (the rules are the task's, :meth:`~.task.Task.end`)."""
-        lay, task = self.layout, self.task
-        lift = out[lay.travel.stop:lay.limits.stop]
-        lift_hit = (lift.max(axis=0) if lift.shape[0] > 1 else lift[0]) > 1.0
-        travel_hit = out[lay.travel].max(axis=0) > 1.0 if task.travel_terminates else None
-        remaining = self.T - (self.tick - self.first_tick)
-        return task.end(travel_hit, lift_hit, remaining, self._zero_f, self._false)
+    def _episode_ends(self, ended: np.ndarray, active: np.ndarray | None
+                      ) -> tuple[dict[str, np.ndarray] | None, np.ndarray | None]:
+        """Metrics and rows of the vehicles whose episode ``ended`` (among the ``active``)."""
+        if active is not None:
+            ended &= active
+        if not ended.any():
+            return None, None
+        idx = np.flatnonzero(ended)
+        return self.records.metrics(idx, self.first_tick[idx], self.tick, self.asm,
+                                    self.static_loads, self.dt, self.clipped), idx
 
     def episode_metrics(self, i: int) -> dict[str, float]:
         """Metrics of vehicle ``i``'s current episode over the steps taken so far (those of the
