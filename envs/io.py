@@ -1,9 +1,14 @@
 """Atomic file output: every report, config, table and figure is written via temp file + rename,
-so a reader (or a crash) never leaves a half-written file behind."""
+so a reader (or a crash) never leaves a half-written file behind.
+
+JSON is strict (RFC 8259): NaN and infinities become ``null`` (:func:`jsonable`), so every
+report parses everywhere, not only in Python.
+"""
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from collections.abc import Callable
@@ -43,9 +48,41 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
     return write_atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 
 
+def jsonable(value: Any) -> Any:
+    """Plain JSON types: numpy scalars/arrays to Python, non-finite floats to ``None``, paths
+    to strings, complex numbers to ``[real, imag]``; mappings and sequences recursively."""
+    if isinstance(value, dict):
+        return {_key(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [jsonable(v) for v in value]
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, str | int | bool) or value is None:
+        return value
+    if hasattr(value, "tolist"):  # numpy arrays and scalars
+        return jsonable(value.tolist())
+    if isinstance(value, complex):
+        return [jsonable(value.real), jsonable(value.imag)]
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    return value
+
+
+def _key(key: Any) -> Any:
+    if isinstance(key, str | int | float | bool) or key is None:
+        return key  # json.dumps spells these keys itself
+    if hasattr(key, "item"):
+        return key.item()
+    return str(key)
+
+
 def write_json_atomic(path: str | os.PathLike, data: Any) -> Path:
-    """JSON with numpy scalars/arrays converted, written atomically."""
-    return write_text_atomic(path, json.dumps(data, indent=2, default=_default) + "\n")
+    """Write ``data`` as indented, strict JSON atomically (see :func:`jsonable`; NaN/inf -> null).
+
+    Raises ``TypeError`` for values JSON cannot hold (and ``jsonable`` does not convert).
+    """
+    text = json.dumps(jsonable(data), indent=2, allow_nan=False, default=_default)
+    return write_text_atomic(path, text + "\n")
 
 
 def agg_pyplot():
@@ -75,10 +112,6 @@ def save_figure_atomic(fig, path: str | os.PathLike, dpi: int = 110) -> Path:
 def _default(obj: Any) -> Any:
     import numpy as np
 
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, complex):
-        return [obj.real, obj.imag]
+    if isinstance(obj, np.ndarray | np.generic):
+        return jsonable(obj.tolist())
     raise TypeError(f"{type(obj).__name__} is not JSON serialisable")

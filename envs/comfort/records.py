@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..csv_cells import cell_location, parse_number
+
 UNIFORM_TOLERANCE = 0.01
 """Largest step deviation from the mean step, as a fraction of it, still read as uniform.
 
@@ -59,18 +61,7 @@ def _data_rows(path: str):
 
 
 def _parse(path: str, name: str, row: int, line: int, text: str) -> float:
-    where = f"{path}: column {name!r}, row {row} (line {line})"
-    if not text:
-        raise ValueError(f"{where}: empty value")
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"{where}: cannot parse {text!r} as a number") from None
-    if np.isnan(value):
-        raise ValueError(f"{where}: value is NaN")
-    if not np.isfinite(value):
-        raise ValueError(f"{where}: value is infinite")
-    return value
+    return parse_number(text, cell_location(path, name, row, line))
 
 
 def _resolution(texts: list[str]) -> float:
