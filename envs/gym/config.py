@@ -14,6 +14,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..checks import positive
 from ..roads import ISO8608_CLASSES, Road
 
 OBSTACLE_RANGES: dict[str, dict[str, tuple[float, float]]] = {
@@ -197,6 +198,32 @@ class TerminationConfig:
 
 
 @dataclass(frozen=True)
+class PreviewSensorConfig:
+    """Imperfections of the road-preview sensor (the ``preview`` / ``preview_times`` elements).
+
+    ``height_noise`` adds white Gaussian noise to every preview element each step (a scanning
+    sensor re-measures each point); ``distance_error`` shifts every measured point: the sensor
+    reports the elevation ``distance_error`` metres farther ahead than the element's name says
+    (negative: nearer); ``latency`` delays the preview elements (not the other sensors): each
+    step's preview is the one measured ``latency`` seconds before, relative to the road under
+    the wheel then.
+    """
+
+    height_noise: float = 0.0
+    """Standard deviation of the elevation error [m]."""
+    distance_error: float = 0.0
+    """Offset of the measured points along the road [m]."""
+    latency: float = 0.0
+    """Age of the preview data [s], a multiple of ``dt``."""
+
+    def __post_init__(self) -> None:
+        _check_nonneg(self, "preview_sensor", "height_noise", "latency")
+        if not (isinstance(self.distance_error, int | float) and math.isfinite(self.distance_error)):
+            raise ValueError(f"preview_sensor.distance_error must be a finite number [m], "
+                             f"got {self.distance_error!r}")
+
+
+@dataclass(frozen=True)
 class EnvDefaults:
     """What differs between the registered environments."""
 
@@ -205,6 +232,8 @@ class EnvDefaults:
     travel_limit: float
     comfort_signals: tuple[str, ...]
     observations: tuple[str, ...]
+    options: Mapping[str, Any] = field(default_factory=dict)
+    """Default keywords of a registered task (e.g. its preview), overridden by the user's."""
 
 
 @dataclass(frozen=True)
@@ -222,6 +251,7 @@ class EnvOptions:
     observations: tuple[str, ...] = ()
     preview: tuple[float, ...] = ()
     preview_times: tuple[float, ...] = ()
+    preview_sensor: PreviewSensorConfig = field(default_factory=PreviewSensorConfig)
     full_state: bool = False
     sensor_noise: tuple[tuple[str, float], ...] = ()
     sensor_delay: float = 0.0
@@ -242,9 +272,7 @@ OPTION_NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(EnvOpti
 
 def _check_nonneg(obj: object, group: str, *names: str) -> None:
     for name in names:
-        value = getattr(obj, name)
-        if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-            raise ValueError(f"{group}.{name} must be a non-negative number, got {value!r}")
+        positive(f"{group}.{name}", getattr(obj, name), allow_zero=True)
 
 
 def _group(cls: type, value: Any, name: str, presets: Mapping[str, Mapping] | None = None):
@@ -279,10 +307,7 @@ def _road(value: Any) -> RoadConfig:
 
 
 def _positive(name: str, value: Any) -> float:
-    if not (isinstance(value, int | float) and not isinstance(value, bool)
-            and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a positive number, got {value!r}")
-    return float(value)
+    return positive(name, value)
 
 
 def _names(name: str, value: Any) -> tuple[str, ...]:
@@ -303,7 +328,7 @@ def parse_options(defaults: EnvDefaults, kwargs: Mapping[str, Any]) -> EnvOption
     if unknown:
         raise ValueError(f"unknown keyword(s) {unknown}; valid keywords: {list(OPTION_NAMES)} "
                          "(plus render_mode)")
-    kw = dict(kwargs)
+    kw = {**defaults.options, **kwargs}
     dt = _positive("dt", kw.get("dt", 0.01))
     episode_length = _positive("episode_length", kw.get("episode_length", 10.0))
     if round(episode_length / dt) < 1 or abs(round(episode_length / dt) * dt - episode_length) > 1e-9:
@@ -332,6 +357,15 @@ def parse_options(defaults: EnvDefaults, kwargs: Mapping[str, Any]) -> EnvOption
     preview_times = tuple(float(t) for t in (kw.get("preview_times") or ()))
     if any(not (math.isfinite(t) and 0 < t <= 5) for t in preview_times):
         raise ValueError(f"preview_times must be in (0, 5] s, got {preview_times!r}")
+    preview_sensor = _group(PreviewSensorConfig, kw.get("preview_sensor"), "preview_sensor")
+    if abs(round(preview_sensor.latency / dt) * dt - preview_sensor.latency) > 1e-9:
+        raise ValueError(f"preview_sensor.latency must be a multiple of dt [s], "
+                         f"got {preview_sensor.latency!r}")
+    road = _road(kw.get("road"))
+    nearest = min([*preview, *(t * road.speed[0] for t in preview_times)], default=math.inf)
+    if nearest + preview_sensor.distance_error < 0:
+        raise ValueError(f"preview_sensor.distance_error {preview_sensor.distance_error} m puts the nearest "
+                         f"preview point ({nearest:g} m at the lowest speed) behind the wheel")
     noise = kw.get("sensor_noise") or {}
     if not isinstance(noise, Mapping):
         raise ValueError(f"sensor_noise must be a mapping of observation name -> std, got {noise!r}")
@@ -348,10 +382,10 @@ def parse_options(defaults: EnvDefaults, kwargs: Mapping[str, Any]) -> EnvOption
             raise ValueError(f"domain_randomization[{key!r}] must be a range 0 < low <= high, got {rng!r}")
         ranges.append((str(key), lo, hi))
     return EnvOptions(
-        vehicle=kw.get("vehicle", defaults.vehicle), effects=kw.get("effects"), road=_road(kw.get("road")),
+        vehicle=kw.get("vehicle", defaults.vehicle), effects=kw.get("effects"), road=road,
         dt=dt, substeps=substeps, episode_length=episode_length, reward=reward, actuator=actuator,
         observations=observations, preview=preview, preview_times=preview_times,
-        full_state=bool(kw.get("full_state", False)),
+        preview_sensor=preview_sensor, full_state=bool(kw.get("full_state", False)),
         sensor_noise=tuple((str(k), float(v)) for k, v in noise.items()), sensor_delay=float(delay),
         termination=termination,
         domain_randomization=tuple(ranges),

@@ -89,8 +89,8 @@ class BatchedSuspension:
         front_rate = GRID if linear and sim.substeps % GRID == 0 else 1  # EpisodeRoads may lower it
         self.roads = EpisodeRoads(options.road, asm.model.road_offsets, sim.h, sim.substeps, self.T,
                                   max(max(options.preview, default=0.0),
-                                      max(options.preview_times, default=0.0) * options.road.speed[0]),
-                                  front_rate)
+                                      max(options.preview_times, default=0.0) * options.road.speed[0])
+                                  + max(options.preview_sensor.distance_error, 0.0), front_rate)
         self.ring = RoadRing(n, sim.substeps, self.roads.samples, self.roads.lookahead, self.roads.rates)
         self.semi = asm.damping_range is not None
         per_vehicle = bool(options.domain_randomization)
@@ -146,6 +146,14 @@ class BatchedSuspension:
         if bad:
             raise ValueError(f"sensor_noise: unknown observation(s) {bad}; valid: {list(lay.obs_names)}")
         self._std = np.array([std.get(k, 0.0) for k in lay.obs_names], dtype=np.float32)
+        sensor = options.preview_sensor
+        k_prev = lay.obs_rows.size  # the preview elements follow the others
+        self._std[k_prev:] = np.hypot(self._std[k_prev:], sensor.height_noise)
+        self._prev_lag = round(sensor.latency / options.dt) if self._prev.size else 0
+        # Preview latency: a delay line of the preview elements alone (the full-observation
+        # sensor_delay comes on top of it).
+        self._prev_hist = (np.zeros((self._prev_lag + 1, n, self._prev.size), dtype=np.float32)
+                           if self._prev_lag else None)
         self.noise = None
         if np.any(self._std > 0):
             self.noise = np.empty((self.trec, self.n_obs, n))
@@ -193,7 +201,7 @@ class BatchedSuspension:
         if self._prev.size:
             # Distances in channel-0 samples (the front road, one every q0 physics steps).
             dist = np.where(self._prev_timed[:, None], self._prev[:, None] * speeds[None, :],
-                            self._prev[:, None])
+                            self._prev[:, None]) + self.options.preview_sensor.distance_error
             off = dist / (speeds[None, :] * self.asm.sim.h * self._q0)
             whole = np.floor(off)
             self._prev_i[:, cols] = whole.astype(np.int64)
@@ -205,6 +213,8 @@ class BatchedSuspension:
                 self.noise[rows, :, i] = z * self._std
         col0 = self.ring.column(first_tick)
         obs = self._observe(self.plant.out[:, cols], cols, col0, (first_tick - 1) % self.trec)
+        if self._prev_hist is not None:
+            self._prev_hist[:, cols] = obs[:, self._n_lin:]
         if self.hist is not None:
             self.hist[:, cols] = obs
         info = {"speed": [float(v) for v in speeds],
@@ -354,6 +364,10 @@ class BatchedSuspension:
             obs = self._observe(out, slice(None), 0, 0)
         else:
             obs = self._observe(out, slice(None), self.ring.column(t) + self._end_offset, t % self.trec)
+        if self._prev_hist is not None:
+            lag = self._prev_lag
+            self._prev_hist[t % (lag + 1)] = obs[:, self._n_lin:]
+            obs[:, self._n_lin:] = self._prev_hist[(t - lag) % (lag + 1)]
         if self.hist is not None:
             self.hist[t % (self.D + 1)] = obs
             obs = self.hist[(t - self.D) % (self.D + 1)].copy()

@@ -82,6 +82,9 @@ COMMON = r"""
       elevation ``t`` seconds ahead at the episode's speed (``speed * t`` metres) minus the
       elevation under the front wheel; ``(dt, 2 dt, ..., T)`` is what the ``lqr-preview``
       baseline reads (one sample per control step whatever the speed).
+    - ``preview_sensor`` (``PreviewSensorConfig()``, ideal): the preview's ``height_noise`` [m]
+      (std, white), ``distance_error`` [m] (measured points that much farther ahead) and
+      ``latency`` [s] (a multiple of ``dt``: the preview elements are that old).
     - ``full_state`` (``False``): append every simulator state ``x_<state>`` (plant, mounts,
       actuator lag, Wk filter) and the road under each wheel.
     - ``sensor_noise`` (``None``): ``{observation: std}``, Gaussian, in the element's unit.

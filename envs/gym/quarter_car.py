@@ -15,6 +15,16 @@ IN_WHEEL = EnvDefaults(
     comfort_signals=("body_acc",), observations=("body_acc", "wheel_acc", "susp_defl", "susp_vel"),
 )
 
+PREVIEW_SENSOR = {"height_noise": 0.002, "distance_error": 0.05, "latency": 0.02}
+"""Default preview sensor of ``QuarterCarPreview-v0``: 2 mm height noise, points 5 cm farther
+than reported, 20 ms old (a camera / lidar road scanner; set ``preview_sensor`` to change)."""
+QUARTER_CAR_PREVIEW = EnvDefaults(
+    vehicle="seed003_quarter_car", max_force=1500.0, travel_limit=0.08,
+    comfort_signals=("body_acc",), observations=("body_acc", "wheel_acc", "susp_defl", "susp_vel"),
+    options={"preview_times": tuple(round(0.01 * k, 2) for k in range(1, 26)),
+             "preview_sensor": PREVIEW_SENSOR},
+)
+
 _QUARTER_TABLES = r"""
     ## Action Space
 
@@ -47,8 +57,9 @@ _QUARTER_TABLES = r"""
     ``actuator_force`` [N], ``body_acc_w`` [m/s^2], ...), ``road`` [m] and ``speed`` [m/s];
     ``preview=(d, ...)`` appends ``preview_<d>m`` [m] (road at ``d`` metres ahead minus the
     road under the wheel), ``preview_times=(t, ...)`` appends ``preview_<t>s`` [m] (the road
-    ``t`` seconds ahead at the episode's speed); ``full_state=True`` appends every simulator state ``x_<name>``
-    (displacements [m] from static equilibrium, rates [m/s], the 8 Wk filter states [m/s^2])
+    ``t`` seconds ahead at the episode's speed), ``preview_sensor`` sets the preview's height
+    noise, distance error and latency; ``full_state=True`` appends every simulator state
+    ``x_<name>`` (displacements [m] from static equilibrium, rates [m/s], the 8 Wk filter states [m/s^2])
     and ``road``.
 """
 
@@ -84,3 +95,23 @@ class InWheelQuarterCarEnv(SuspensionEnv):
 """ + _QUARTER_TABLES + COMMON
 
     defaults = IN_WHEEL
+
+
+class QuarterCarPreviewEnv(SuspensionEnv):
+    __doc__ = r"""``QuarterCar-v0`` with a road-preview sensor: the road 0.25 s ahead of the tyre.
+
+    ## Description
+
+    The task of ``QuarterCar-v0`` (same vehicle, road, reward and termination), observed
+    through the default sensors plus 25 preview elements ``preview_0.01s`` ...
+    ``preview_0.25s`` [m]: the road elevation ``k dt`` seconds ahead at the episode's speed
+    minus the road under the wheel (keyword ``preview_times``). The preview comes from a
+    realistic sensor (keyword ``preview_sensor``, :class:`~.config.PreviewSensorConfig`):
+    ``height_noise`` 2 mm (white, per element and step), ``distance_error`` +5 cm (every point
+    lies that much farther ahead than reported) and ``latency`` 20 ms (the preview is two steps
+    old); ``preview_sensor={}`` is the ideal sensor. The best controller with an ideal 0.25 s
+    preview (``lqr-preview``) cuts the predicted cost of the LQR without preview by 54 %
+    (``suspension-gym frontier --preview 0.25``).
+""" + _QUARTER_TABLES + COMMON
+
+    defaults = QUARTER_CAR_PREVIEW

@@ -15,6 +15,7 @@ ENVIRONMENTS: dict[str, tuple[str, str]] = {
     "QuarterCar-v0": ("quarter_car:QuarterCarEnv", "vector:QuarterCarVectorEnv"),
     "InWheelQuarterCar-v0": ("quarter_car:InWheelQuarterCarEnv", "vector:InWheelQuarterCarVectorEnv"),
     "HalfCar-v0": ("half_car:HalfCarEnv", "vector:HalfCarVectorEnv"),
+    "QuarterCarPreview-v0": ("quarter_car:QuarterCarPreviewEnv", "vector:QuarterCarPreviewVectorEnv"),
 }
 """Name -> (entry point, vector entry point) inside ``suspension_gym.envs.gym``."""
 

@@ -22,7 +22,7 @@ from .config import EnvDefaults, parse_options
 from .core import BatchedSuspension, StepResult
 from .episode_roads import EpisodeRoad
 from .half_car import HALF_CAR
-from .quarter_car import IN_WHEEL, QUARTER_CAR
+from .quarter_car import IN_WHEEL, QUARTER_CAR, QUARTER_CAR_PREVIEW
 from .task import TERMS
 
 
@@ -236,3 +236,9 @@ class HalfCarVectorEnv(SuspensionVectorEnv):
     """Native vector ``HalfCar-v0`` (see :class:`~suspension_gym.envs.gym.half_car.HalfCarEnv`)."""
 
     defaults = HALF_CAR
+
+
+class QuarterCarPreviewVectorEnv(SuspensionVectorEnv):
+    """Native vector ``QuarterCarPreview-v0`` (see ``QuarterCarPreviewEnv``)."""
+
+    defaults = QUARTER_CAR_PREVIEW
