@@ -17,12 +17,13 @@ log space (several).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, fields, is_dataclass
+from dataclasses import dataclass, field, is_dataclass
 
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
 from ..envs.physics.frf import random_road_rms
+from ..envs.physics.params import strut_damping_fields
 from ..envs.physics.statespace import StateSpace
 
 TARGETS = ("comfort", "road_holding", "reward")
@@ -30,19 +31,15 @@ TARGETS = ("comfort", "road_holding", "reward")
 
 
 def damping_fields(params) -> tuple[str, ...]:
-    """Damper coefficient fields [N s/m] of a parameter dataclass (one per strut)."""
-    names = [f.name for f in fields(params)]
-    found = tuple(n for n in ("damping", "front_damping", "rear_damping") if n in names)
-    if not found:
-        raise ValueError(f"{type(params).__name__} has no damping field")
-    return found
+    """Damper coefficient fields [N s/m] of a parameter dataclass (one per strut;
+    :func:`~suspension_gym.envs.physics.params.strut_damping_fields`)."""
+    return strut_damping_fields(params)
 
 
 def stiffness_fields(params) -> tuple[str, ...]:
-    """Suspension spring stiffness fields [N/m] of a parameter dataclass."""
-    names = [f.name for f in fields(params)]
-    return tuple(n for n in ("spring_stiffness", "front_spring_stiffness", "rear_spring_stiffness")
-                 if n in names)
+    """Suspension spring stiffness fields [N/m] of a parameter dataclass (its
+    ``spring_stiffness_fields``)."""
+    return tuple(getattr(type(params), "spring_stiffness_fields", ()))
 
 
 def frf_rms(system: StateSpace, outputs: Sequence[str], psd: Callable[[np.ndarray], np.ndarray],

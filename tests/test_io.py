@@ -36,3 +36,27 @@ def test_cell_parser_names_the_cell():
                       ("nan", "value is NaN"), ("-inf", "value is infinite")):
         with pytest.raises(ValueError, match=rf"^log\.csv: column 'body_acc', row 3 \(line 5\): {why}"):
             parse_number(text, where)
+
+
+def test_one_positive_number_check_everywhere():
+    from suspension_gym.envs.checks import positive
+    from suspension_gym.envs.gym.config import parse_options
+    from suspension_gym.envs.gym.quarter_car import QUARTER_CAR
+    from suspension_gym.envs.physics.params import QuarterCarParams
+    from suspension_gym.envs.roads import iso8608_road
+    from suspension_gym.envs.roads.obstacles import HalfSineBump
+
+    assert positive("x", np.int64(2)) == 2.0 and positive("x", 0, allow_zero=True) == 0.0
+    for bad in (0, -1.0, math.nan, math.inf, True, "3"):
+        with pytest.raises(ValueError, match=r"^x must be a positive finite number, got "):
+            positive("x", bad)
+    with pytest.raises(ValueError, match=r"^QuarterCarParams\.sprung_mass must be a positive finite number"):
+        QuarterCarParams(0.0, 35.0, 16000.0, 1200.0, 160000.0, 150.0)
+    with pytest.raises(ValueError, match=r"^dt must be a positive finite number"):
+        parse_options(QUARTER_CAR, {"dt": -0.01})
+    with pytest.raises(ValueError, match=r"^reward\.comfort must be a non-negative finite number"):
+        parse_options(QUARTER_CAR, {"reward": {"comfort": -1.0}})
+    with pytest.raises(ValueError, match=r"^dx must be a positive finite number"):
+        iso8608_road("C", 10.0, np.random.default_rng(0), dx=0.0)
+    with pytest.raises(ValueError, match=r"^HalfSineBump\.height must be a positive finite number"):
+        HalfSineBump(height=-0.1, length=1.0)

@@ -18,13 +18,11 @@ import numpy as np
 from ..config import Vehicle, load_vehicle
 from ..physics.effects import ActuatorLag, ActuatorLimits, Effects
 from ..physics.network import VehicleModel
+from ..physics.params import strut_damping_fields
 from ..sim.simulator import Simulator
 from ..sim.weighting import weighted_name, weighting_filter
 from .config import EnvDefaults, EnvOptions
 from .task import REFERENCE_ROAD, passive_reference, travel_limits  # noqa: F401  (moved to .task)
-
-_DAMPING_FIELDS = {"quarter_car": ("damping",), "in_wheel_quarter_car": ("damping",),
-                   "half_car": ("front_damping", "rear_damping")}
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,7 +71,7 @@ def simulated_vehicle(nominal: Vehicle, options: EnvOptions) -> Vehicle:
         if vehicle.effects.damper_asymmetry is not None:
             raise ValueError("actuator 'semi_active' replaces the passive damper; "
                              "it cannot be combined with the damper_asymmetry effect")
-        zero = {f: 0.0 for f in _DAMPING_FIELDS[vehicle.model]}
+        zero = {f: 0.0 for f in strut_damping_fields(vehicle.params)}
         vehicle = vehicle.replace(params=dataclasses.replace(vehicle.params, **zero))
     return vehicle
 
@@ -103,7 +101,7 @@ def assemble(defaults: EnvDefaults, options: EnvOptions) -> Assembly:
     limits = travel_limits(vehicle, options.termination, defaults.travel_limit)
     damping_range = None
     if options.actuator.type == "semi_active":
-        passive = np.array([getattr(nominal.params, f) for f in _DAMPING_FIELDS[nominal.model]])
+        passive = np.array([getattr(nominal.params, f) for f in strut_damping_fields(nominal.params)])
         lo = options.actuator.min_damping
         hi = options.actuator.max_damping
         damping_range = np.stack([passive * 0.2 if lo is None else np.full_like(passive, lo),

@@ -50,7 +50,7 @@ def _wheel_with_optional_mount(b: NetworkBuilder, suffix: str, unsprung_mass: fl
 def quarter_car(params: QuarterCarParams, effects: Effects | None = None) -> VehicleModel:
     """Quarter car: body (sprung) over wheel (unsprung) over the road."""
     effects = effects or Effects()
-    b = NetworkBuilder("quarter_car", road_inputs=("road",))
+    b = NetworkBuilder(QuarterCarParams.model, road_inputs=("road",))
     body = b.coord("body", params.sprung_mass)
     wheel, motor = _wheel_with_optional_mount(b, "", params.unsprung_mass, effects)
     strut = b.element("strut", "strut", {body: 1.0, wheel: -1.0}, params.spring_stiffness,
@@ -80,7 +80,7 @@ def in_wheel_quarter_car(params: InWheelParams, effects: Effects | None = None) 
     if params.rigid:
         model = quarter_car(params.rigid_equivalent(), effects)
         return model
-    b = NetworkBuilder("in_wheel_quarter_car", road_inputs=("road",))
+    b = NetworkBuilder(InWheelParams.model, road_inputs=("road",))
     body = b.coord("body", params.chassis_mass)
     # Bodies joined by a rigid mount share one coordinate (their masses add).
     lower, upper = params.lower_mount, params.upper_mount
@@ -113,7 +113,7 @@ def half_car(params: HalfCarParams, effects: Effects | None = None) -> VehicleMo
     """Seed 001 six-DOF half car with front and rear seats (eqs 2-12)."""
     effects = effects or Effects()
     p = params
-    b = NetworkBuilder("half_car", road_inputs=("road_front", "road_rear"),
+    b = NetworkBuilder(HalfCarParams.model, road_inputs=("road_front", "road_rear"),
                        road_offsets=(0.0, -p.wheelbase))
     body = b.coord("body", p.body_mass)
     pitch = b.coord("pitch", p.pitch_inertia, translational=False)
@@ -153,12 +153,10 @@ def half_car(params: HalfCarParams, effects: Effects | None = None) -> VehicleMo
     return b.build(effects)
 
 
-BUILDERS = {
-    "quarter_car": (QuarterCarParams, quarter_car),
-    "in_wheel_quarter_car": (InWheelParams, in_wheel_quarter_car),
-    "half_car": (HalfCarParams, half_car),
-}
-"""Model name -> (parameter class, builder)."""
+BUILDERS = {cls.model: (cls, builder) for cls, builder in (
+    (QuarterCarParams, quarter_car), (InWheelParams, in_wheel_quarter_car), (HalfCarParams, half_car))}
+"""Model name -> (parameter class, builder); the names are the classes' own ``model``, and
+every model of :data:`~.params.PARAMS_BY_MODEL` must have a builder here (a test checks)."""
 
 
 def build_model(params, effects: Effects | dict | None = None) -> VehicleModel:

@@ -12,22 +12,12 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
+
+from ..checks import check_positive  # also imported from here by the effects
 
 GRAVITY = 9.80665
 """Standard gravity [m/s^2]."""
-
-
-def check_positive(obj: object, *names: str, allow_zero: bool = False) -> None:
-    """Raise ``ValueError`` naming the first field of ``obj`` that is not positive and finite."""
-    for name in names:
-        value = getattr(obj, name)
-        ok = isinstance(value, int | float) and math.isfinite(value)
-        ok = ok and (value >= 0 if allow_zero else value > 0)
-        if not ok:
-            need = "non-negative" if allow_zero else "positive"
-            raise ValueError(
-                f"{type(obj).__name__}.{name} must be a {need} finite number, got {value!r}"
-            )
 
 
 def _coerce_floats(obj: object) -> None:
@@ -52,6 +42,13 @@ class QuarterCarParams:
 
     The names are the package's vocabulary (log manifests, diagnosis, configs).
     """
+
+    model: ClassVar[str] = "quarter_car"
+    """Model name in configs and log manifests (the key of :data:`PARAMS_BY_MODEL`)."""
+    strut_damping_fields: ClassVar[tuple[str, ...]] = ("damping",)
+    """The suspension-damper coefficients [N s/m], one field per strut."""
+    spring_stiffness_fields: ClassVar[tuple[str, ...]] = ("spring_stiffness",)
+    """The suspension-spring stiffnesses [N/m], one field per strut."""
 
     sprung_mass: float
     """Sprung (body) mass carried by one corner [kg]."""
@@ -151,6 +148,13 @@ class InWheelParams:
     with unsprung mass m1 + m2 + m3 (see :meth:`rigid_equivalent`).
     """
 
+    model: ClassVar[str] = "in_wheel_quarter_car"
+    """Model name in configs and log manifests (the key of :data:`PARAMS_BY_MODEL`)."""
+    strut_damping_fields: ClassVar[tuple[str, ...]] = ("damping",)
+    """The suspension-damper coefficients [N s/m], one field per strut."""
+    spring_stiffness_fields: ClassVar[tuple[str, ...]] = ("spring_stiffness",)
+    """The suspension-spring stiffnesses [N/m], one field per strut."""
+
     wheel_mass: float
     """m1, wheel [kg]."""
     motor_mass: float
@@ -221,6 +225,13 @@ class HalfCarParams:
     seat heave. Both seats of seed 001 sit *behind* the CG at ``front_seat_offset`` and
     ``rear_seat_offset``.
     """
+
+    model: ClassVar[str] = "half_car"
+    """Model name in configs and log manifests (the key of :data:`PARAMS_BY_MODEL`)."""
+    strut_damping_fields: ClassVar[tuple[str, ...]] = ("front_damping", "rear_damping")
+    """The suspension-damper coefficients [N s/m], one field per strut."""
+    spring_stiffness_fields: ClassVar[tuple[str, ...]] = ("front_spring_stiffness", "rear_spring_stiffness")
+    """The suspension-spring stiffnesses [N/m], one field per strut."""
 
     body_mass: float
     """m_c, half-car body mass [kg]."""
@@ -299,9 +310,14 @@ class HalfCarParams:
         return dataclasses.replace(self, **changes)
 
 
-PARAMS_BY_MODEL = {
-    "quarter_car": QuarterCarParams,
-    "in_wheel_quarter_car": InWheelParams,
-    "half_car": HalfCarParams,
-}
-"""Model name (as used in configs and log manifests) -> parameter class."""
+PARAMS_BY_MODEL = {cls.model: cls for cls in (QuarterCarParams, InWheelParams, HalfCarParams)}
+"""Model name (as used in configs and log manifests) -> parameter class; each model's builder
+is registered under the same name in :data:`~.models.BUILDERS`."""
+
+
+def strut_damping_fields(params) -> tuple[str, ...]:
+    """Damper coefficient fields [N s/m] of a parameter dataclass (one per strut)."""
+    found = getattr(type(params), "strut_damping_fields", ())
+    if not found:
+        raise ValueError(f"{type(params).__name__} has no damping field")
+    return found

@@ -23,6 +23,7 @@ import numpy as np
 import scipy.fft
 from scipy.signal import lfilter
 
+from ..checks import positive
 from .base import ProfileRoad
 
 __all__ = [
@@ -70,9 +71,7 @@ def _check_rng(rng: object) -> np.random.Generator:
 
 
 def _check_positive(name: str, value: float) -> float:
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be positive and finite, got {value!r}")
-    return float(value)
+    return positive(name, value)
 
 
 def road_velocity_intensity(gd_n0: float, speed: float, n0: float = ISO8608_N0) -> float:
@@ -84,8 +83,7 @@ def road_velocity_intensity(gd_n0: float, speed: float, n0: float = ISO8608_N0) 
     ``q = 2 pi^2 Gd(n0) n0^2 v``. ``gd_n0`` is the class value [m^3] (e.g. 256e-6 for class
     C, :data:`ISO8608_CLASSES`), ``speed`` in m/s, ``n0`` in cycles/m.
     """
-    if not (gd_n0 > 0 and speed > 0):
-        raise ValueError(f"gd_n0 and speed must be positive, got {gd_n0!r}, {speed!r}")
+    gd_n0, speed = positive("gd_n0", gd_n0), positive("speed", speed)
     return 2.0 * math.pi ** 2 * gd_n0 * n0 ** 2 * speed
 
 

@@ -19,6 +19,7 @@ from numbers import Integral, Real
 
 import numpy as np
 
+from ..checks import check_positive
 from .base import Road, _ExtentLength
 
 __all__ = [
@@ -54,9 +55,7 @@ def _is_integer(value: object) -> bool:
 
 
 def _positive(owner: object, name: str) -> None:
-    value = getattr(owner, name)
-    if not (_is_real(value) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{type(owner).__name__}.{name} must be positive, got {value!r}")
+    check_positive(owner, name)
 
 
 def _nonzero(owner: object, name: str) -> None:

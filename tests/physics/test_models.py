@@ -177,3 +177,23 @@ def test_frf_matches_simulated_sine_steady_state():
     for name in ("seat_acc_rear", "tire_force_front", "susp_defl_rear"):
         measured = np.sqrt(2) * np.sqrt(np.mean(res[name][0, tail] ** 2))
         assert measured == pytest.approx(amp * abs(frf[name][0]), rel=2e-3), name
+
+
+def test_one_model_registry_and_one_list_of_strut_dampers():
+    from suspension_gym.envs.config import list_vehicles, load_vehicle
+    from suspension_gym.envs.physics.models import BUILDERS
+    from suspension_gym.envs.physics.params import PARAMS_BY_MODEL, strut_damping_fields
+
+    missing = sorted(set(PARAMS_BY_MODEL) - set(BUILDERS))
+    assert not missing, f"models without a builder in physics.models.BUILDERS: {missing}"
+    for name, (cls, builder) in BUILDERS.items():
+        assert PARAMS_BY_MODEL[name] is cls and cls.model == name
+    for vname in list_vehicles():
+        vehicle = load_vehicle(vname)
+        model = vehicle.build()
+        assert model.name == vehicle.model == type(vehicle.params).model
+        fields = strut_damping_fields(vehicle.params)
+        # one damper coefficient per strut, each a field of the parameter class
+        assert len(fields) == model.n_road and all(hasattr(vehicle.params, f) for f in fields)
+    with pytest.raises(ValueError, match="no damping field"):
+        strut_damping_fields(object())
