@@ -8,11 +8,18 @@ Examples::
 
 Writes ``OUT/simulation.csv`` (time and every output) and ``OUT/summary.json`` atomically
 when ``--out`` is given; prints a summary table.
+
+Checked before simulating: ``--effects`` is a JSON mapping; ``--dt`` samples the outputs at
+160 Hz or faster (the Wk weighting of the comfort figures reaches 80 Hz); a ``--road-csv``
+profile covers the distance driven; the run fits in the memory available.
 """
 
 from __future__ import annotations
 
 import argparse
+
+MEMORY_SHARE = 0.8
+"""Largest share of the available memory a run may need."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,6 +37,74 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--weighting", default="Wk", help="ISO 2631 weighting (default Wk)")
     parser.add_argument("--out", default=None, help="directory for simulation.csv and summary.json")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def parse_effects(text: str | None) -> dict:
+    """``--effects``: a JSON mapping of effect names to their parameters."""
+    import json
+
+    if not text:
+        return {}
+    try:
+        effects = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"--effects is not valid JSON ({exc}): {text!r}; e.g. "
+                         """--effects '{"bump_stop": {"clearance": 0.08}}'""") from None
+    if not isinstance(effects, dict):
+        raise ValueError(f"--effects must be a JSON mapping of effect names to parameters, got {text!r}")
+    return effects
+
+
+def check_request(args) -> None:
+    """Usage errors for a run whose numbers would be wrong or that cannot finish."""
+    from ..comfort.filtering import WEIGHTING_TOP_BAND_HZ
+
+    for name, value in (("--duration", args.duration), ("--dt", args.dt)):
+        if not value > 0:
+            raise ValueError(f"{name} must be positive, got {value}")
+    if not args.speed >= 0:
+        raise ValueError(f"--speed must be non-negative [m/s], got {args.speed}")
+    if args.dt > 1.0 / (2.0 * WEIGHTING_TOP_BAND_HZ):
+        raise ValueError(f"--dt {args.dt:g} s samples the outputs at {1.0 / args.dt:.4g} Hz; the "
+                         f"{args.weighting} weighting of the comfort figures reaches "
+                         f"{WEIGHTING_TOP_BAND_HZ:g} Hz, so --dt must be at most "
+                         f"{1.0 / (2.0 * WEIGHTING_TOP_BAND_HZ):g} s (default 0.001)")
+    if args.road_csv:
+        from ..roads.measured import load_profile_csv
+
+        x0, x1 = load_profile_csv(args.road_csv).extent
+        drive = args.speed * args.duration
+        if x0 > 1e-9 or x1 < drive - 1e-9:
+            raise ValueError(f"--road-csv {args.road_csv}: the profile covers {x0:g} to {x1:g} m, the "
+                             f"drive 0 to {drive:g} m ({args.speed:g} m/s for {args.duration:g} s); "
+                             f"use --duration {max(x1, 0.0) / args.speed if args.speed else 0:.4g} or less, "
+                             "or a longer profile")
+
+
+def memory_needed(args, sim, model) -> int:
+    """Bytes a run needs at its peak, about: the road grid (an ISO road's FFT), the physics-rate
+    positions and road samples, the outputs, and the CSV text when ``--out`` is given."""
+    steps = round(args.duration / sim.dt) + 1
+    fine = steps * sim.substeps
+    length = args.speed * args.duration + 50.0
+    road = length / 0.05 * (48 if args.iso_class else 8)  # FFT: complex spectrum and work arrays
+    signals = len(sim.output_names) + model.n_road
+    need = road + 8 * fine * (3 + 2 * model.n_road) + 8 * steps * (signals + 1) * 2
+    if args.out:
+        need += steps * (signals + 1) * 40  # ~16 characters a value, held as lines and joined
+    return int(need)
+
+
+def available_memory() -> int | None:
+    """``MemAvailable`` of ``/proc/meminfo`` [bytes] (Linux), else None."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        return None
+    return None
 
 
 def _road_spec(args) -> dict:
@@ -87,12 +162,24 @@ def run(args: argparse.Namespace) -> int:
     from ..io import write_json_atomic, write_text_atomic
     from ..roads import road_from_spec
     from .run import simulate
+    from .simulator import Simulator
 
-    effects = json.loads(args.effects) if args.effects else {}
-    vehicle = load_vehicle(args.vehicle).with_effects(effects)
+    effects = parse_effects(args.effects)
+    check_request(args)
+    vehicle = load_vehicle(args.vehicle)
+    try:
+        vehicle = vehicle.with_effects(effects)
+    except ValueError as exc:
+        raise ValueError(f"--effects: {exc}") from None
     model = vehicle.build()
+    sim = Simulator(model, args.dt)
+    need, free = memory_needed(args, sim, model), available_memory()
+    if free is not None and need > MEMORY_SHARE * free:
+        raise ValueError(f"--duration {args.duration:g} s at --dt {args.dt:g} s needs about "
+                         f"{need / 1e9:.3g} GB ({round(args.duration / sim.dt)} steps), "
+                         f"{free / 1e9:.3g} GB are available: shorten --duration")
     road = road_from_spec(_road_spec(args), np.random.default_rng(args.seed))
-    result = simulate(model, road, args.speed, args.duration, dt=args.dt)
+    result = simulate(model, road, args.speed, args.duration, simulator=sim)
     summary = {"vehicle": vehicle.name, "effects": vehicle.effects.to_mapping(), "speed": args.speed,
                "duration": args.duration, "weighting": args.weighting,
                **summarise(result, model, args.weighting)}
