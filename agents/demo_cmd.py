@@ -30,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from .catalog import shipped_for_task, skipped_message
     from .evaluate_cmd import run_evaluation
     from .learned import load_agent
-    from .report import overview_table
+    from .report import absolute_table, overview_table
 
     t0 = time.time()
     # Only agents trained on the defaults: variants (other effects, vehicles) need their own env.
@@ -47,6 +47,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"no shipped agents for {args.env}; evaluating the baselines only")
     results = run_evaluation(args.env, args.policies, args.out, scenarios=args.scenarios, seeds=args.seeds,
                              progress=not args.no_progress, extra_policies=agents)
+    print(absolute_table(results))
+    print()
     print(overview_table(results))
     print()
     print(overview_table(results, kind="random"))

@@ -65,14 +65,47 @@ def metric_table(results: Mapping[str, Any], metric: str, reference: str = "pass
     return "\n".join(lines)
 
 
+def _scenarios(results: Mapping[str, Any], kind: str | None) -> list[str]:
+    info = results.get("scenario_info", {})
+    return [s for s in results["scenarios"] if kind is None or info[s]["kind"] == kind]
+
+
+def absolute_table(results: Mapping[str, Any], metrics: Sequence[str] = TABLE_METRICS,
+                   kind: str | None = None) -> str:
+    """One row per policy: the mean over scenarios of each metric's mean, in its unit, and the
+    share of episodes that ended early (a travel limit reached; the env's termination)."""
+    summary, policies = results["summary"], list(results["policies"])
+    scenarios = _scenarios(results, kind)
+    if not scenarios:
+        return ""
+    cols = [f"{METRICS[m][0]} [{METRICS[m][1]}]" for m in metrics] + ["episodes ended early"]
+    which = f"{kind} " if kind else ""
+    lines = [f"Mean over {len(scenarios)} {which}scenarios (absolute values)", "",
+             "| policy | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
+    for p in policies:
+        cells = [_fmt(float(np.mean([summary[p][s][m]["mean"] for s in scenarios]))) for m in metrics]
+        cells.append(f"{100 * _ended(summary, p, scenarios):.0f} %")
+        lines.append(f"| {p} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _ended(summary: Mapping[str, Any], policy: str, scenarios: Sequence[str]) -> float:
+    vals = [summary[policy][s].get("terminated", {}).get("mean", 0.0) for s in scenarios]
+    return float(np.mean(vals)) if vals else 0.0
+
+
 def overview_table(results: Mapping[str, Any], reference: str = "passive",
                    bound: str | None = "lqr", metrics: Sequence[str] = TABLE_METRICS,
                    kind: str | None = None) -> str:
-    """One row per policy: mean over scenarios of the change vs ``reference`` per metric.
+    """One row per policy: mean over scenarios of the relative change vs ``reference`` per metric.
 
-    The reward column is the change of the episode cost (``-reward``), so that a negative
-    percentage is an improvement in every column; metrics the reference does not have
-    (the passive car's actuator force is 0) are given as the mean value instead.
+    Relative changes only (:func:`absolute_table` gives the values): the reward column is the
+    change of the episode cost (``-reward``), so that a negative percentage is an improvement
+    in every column; metrics the reference does not have (the passive car's actuator force
+    is 0) are left out. Where a policy ended episodes early a note says so: an episode that
+    reaches the travel limit is charged ``termination_penalty`` for every remaining step, so
+    its cost is several times the passive car's (the LQR, optimal for the linear problem but
+    blind to the travel limit, gets its "+282 %" on the obstacle scenarios that way).
 
     With ``bound`` present, adds the share of its total reward gain over ``reference`` that
     each policy achieves (:func:`recovered`), on the stationary random roads only: there the
@@ -88,21 +121,19 @@ def overview_table(results: Mapping[str, Any], reference: str = "passive",
     random_roads = [s for s in scenarios if info.get(s, {}).get("kind") == "random"]
     has_bound = bound in policies and reference in policies and bool(random_roads)
     has_ref = reference in policies
-    absolute = {m for m in metrics if not has_ref or all(
-        summary[reference][s][m]["mean"] == 0 for s in scenarios)}
+    metrics = [m for m in metrics if has_ref and not all(summary[reference][s][m]["mean"] == 0
+                                                         for s in scenarios)]
     labels = {"reward": "episode cost (-reward)"}
-    cols = [labels.get(m, METRICS[m][0]) + (f" [{METRICS[m][1]}]" if m in absolute else "") for m in metrics]
+    cols = [labels.get(m, METRICS[m][0]) for m in metrics]
     if has_bound:
-        cols.append(f"reward gain on random roads, % of {bound}")
+        cols.append(f"reward gain on random roads, % of {bound}'s (optimum of the linear, "
+                    "unconstrained problem without preview)")
     which = f"{kind} " if kind else ""
     lines = [f"Mean over {len(scenarios)} {which}scenarios of the change vs {reference} (negative = better)",
              "", "| policy | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
     for p in policies:
         cells = []
         for m in metrics:
-            if m in absolute:
-                cells.append(_fmt(float(np.mean([summary[p][s][m]["mean"] for s in scenarios]))))
-                continue
             ch = [relative_change(summary[p][s][m]["mean"], summary[reference][s][m]["mean"])
                   for s in scenarios]
             ch = [c for c in ch if np.isfinite(c)]
@@ -110,6 +141,13 @@ def overview_table(results: Mapping[str, Any], reference: str = "passive",
         if has_bound:
             cells.append(_pct(recovered(summary, p, reference, bound, random_roads)))
         lines.append(f"| {p} | " + " | ".join(cells) + " |")
+    ended = {p: _ended(summary, p, scenarios) for p in policies}
+    ended = {p: e for p, e in ended.items() if e > 0}
+    if ended and "reward" in metrics:
+        lines += ["", "Episodes ended early at a travel limit: " + ", ".join(
+            f"{p} {100 * e:.0f} %" for p, e in ended.items()) + ". Each is charged the termination "
+            "penalty for every remaining step, so its cost change is hundreds of per cent: the "
+            "cost column then measures how often and how early a policy hits the limit, not its ride."]
     return "\n".join(lines)
 
 
@@ -135,7 +173,7 @@ def markdown_report(results: Mapping[str, Any], reference: str = "passive") -> s
              ""]
     if meta.get("env_kwargs"):
         parts += [f"Environment keywords: `{meta['env_kwargs']}`", ""]
-    parts += [overview_table(results, reference), "",
+    parts += [absolute_table(results), "", overview_table(results, reference), "",
               "On the stationary random roads alone (where LQR is the bound of the linear model; "
               "obstacles can end its episodes at the travel limit):", "",
               overview_table(results, reference, kind="random"), ""]
