@@ -2,7 +2,8 @@
 
 Both read the simulator state from the observation of an environment made with
 ``full_state=True`` (their :attr:`~.policy.Policy.env_kwargs`), i.e. they are ideal
-full-state controllers wired to the plant, as the bound they are meant to be. The reward
+full-state controllers wired to the plant (the LQR is the bound of the linear, unconstrained
+problem without preview; where a limit binds it is clipped and no bound). The reward
 does not depend on what is observed, so their scores compare directly with agents that
 see only the default sensors.
 

@@ -1,4 +1,6 @@
-"""LQR for the environments' quadratic objective: the bound a learned agent is measured against.
+"""LQR for the environments' quadratic objective: the optimum of the linear, unconstrained
+problem without road preview (full state, unlimited force), the bound a learned agent is
+measured against there (with preview: :mod:`.preview`; with limits: :mod:`.mpc`).
 
 The objective (:class:`~suspension_gym.envs.gym.task.QuadraticObjective`) and the plant come
 from the environment's task (``env.unwrapped.task.problem``). The plant is the simulator's

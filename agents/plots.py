@@ -119,7 +119,7 @@ def tradeoff(sweeps: Mapping[str, Mapping[str, Any]], results: Mapping[str, Any]
             # Only the frontier's part over the sweep's tyre range, so the axes stay the sweep's.
             t, a = np.asarray(sw["frontier_tire_load_rms"]), np.asarray(sw["frontier_a_w_rms"])
             keep = t <= 1.05 * max(sw["tire_load_rms"])
-            ax.plot(t[keep], a[keep], "C3--", lw=1, label="best causal controller (LQR frontier)")
+            ax.plot(t[keep], a[keep], "C3--", lw=1, label="best controller without preview (LQR frontier)")
         for c, tl, aw in zip(sw["damping"][::4], sw["tire_load_rms"][::4], sw["a_w_rms"][::4]):
             ax.annotate(f"{c:.0f}", (tl, aw), fontsize=6, alpha=0.7)
         for i, p in enumerate(results["policies"]):

@@ -174,7 +174,8 @@ def markdown_report(results: Mapping[str, Any], reference: str = "passive") -> s
     if meta.get("env_kwargs"):
         parts += [f"Environment keywords: `{meta['env_kwargs']}`", ""]
     parts += [absolute_table(results), "", overview_table(results, reference), "",
-              "On the stationary random roads alone (where LQR is the bound of the linear model; "
+              "On the stationary random roads alone (where the LQR is the optimum of the linear, "
+              "unconstrained model without preview; "
               "obstacles can end its episodes at the travel limit):", "",
               overview_table(results, reference, kind="random"), ""]
     for m in TABLE_METRICS:
