@@ -27,6 +27,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
         "suspension_gym.envs.diagnosis.benchmark_cli",
         "blind benchmark of the diagnosis on synthetic logs",
     ),
+    "sweep": ("suspension_gym.agents.sweep_cmd", "grid/random sweeps of runs on Ray (local or cluster)"),
 }
 
 

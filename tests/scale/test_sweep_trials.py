@@ -1,0 +1,31 @@
+"""A training trial continues from its newest checkpoint when the sweep is restarted."""
+
+import json
+
+from suspension_gym.agents.sweep_trials import run_trial
+
+SETTINGS = {"algo": "ppo", "timesteps": 128, "seed": 3, "env_kwargs": {"episode_length": 0.3},
+            "hyperparams": {"n_envs": 2, "n_steps": 32, "batch_size": 32, "n_epochs": 1, "eval_freq": 0,
+                            "checkpoint_freq": 64, "policy_kwargs": {"net_arch": [8]}}}
+
+
+def test_a_killed_training_trial_resumes_from_its_checkpoint(tmp_path):
+    run = tmp_path / "t0"
+    run_trial("train", SETTINGS, str(run))
+    log = json.loads((run / "train_log.json").read_text())
+    assert log["status"] == "finished" and log["timesteps"] == 128
+    # Killed after the checkpoint at 64 steps: the later files never written.
+    for name in ("model.zip", "vecnormalize.pkl", "checkpoints/model_128.zip",
+                 "checkpoints/vecnormalize_128.pkl"):
+        (run / name).unlink()
+    (run / "train_log.json").unlink()
+    first = (run / "checkpoints" / "model_64.zip").stat().st_mtime_ns
+    result = run_trial("train", SETTINGS, str(run))
+    log = json.loads((run / "train_log.json").read_text())
+    assert log["status"] == "finished"
+    assert log["timesteps"] == 128 == result["metrics"]["timesteps"]  # 64 resumed + 64, not 128 + 128
+    assert (run / "model.zip").is_file()
+    # Continued from step 64: a fresh start would have written the 64-step checkpoint again.
+    assert (run / "checkpoints" / "model_64.zip").stat().st_mtime_ns == first
+    assert (run / "checkpoints" / "model_128.zip").is_file()
+    assert json.loads((run / "config.json").read_text())["seed"] == 3
