@@ -10,6 +10,7 @@ environment rewards and stops on is in :mod:`.task`.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -85,9 +86,33 @@ def make_simulator(vehicle: Vehicle, options: EnvOptions, substeps: int | None =
     return Simulator(model, options.dt, substeps=substeps or options.substeps, weightings=weightings)
 
 
+@functools.lru_cache(maxsize=8)
+def _model_and_wheels(name: str) -> tuple[str, int]:
+    """Model name and number of wheels of a shipped vehicle."""
+    vehicle = load_vehicle(name)
+    return vehicle.model, vehicle.build().n_road
+
+
+def check_wheels(defaults: EnvDefaults, vehicle: Vehicle) -> None:
+    """A vehicle with another number of wheels than the env's own is a model mismatch (its
+    observations and reward would name signals the vehicle does not have)."""
+    own, wheels = _model_and_wheels(defaults.vehicle)
+    if own == vehicle.model:
+        return
+    theirs = vehicle.build().n_road
+    if wheels != theirs:
+        raise ValueError(
+            f"vehicle {vehicle.name!r} is a {vehicle.model} model with {theirs} wheel(s); this "
+            f"environment simulates a {own} with {wheels} (its default vehicle is "
+            f"{defaults.vehicle!r}): use suspension_gym/HalfCar-v0 for half cars, "
+            "suspension_gym/QuarterCar-v0 or InWheelQuarterCar-v0 for quarter cars")
+
+
 def assemble(defaults: EnvDefaults, options: EnvOptions) -> Assembly:
     """Resolve vehicle, effects, actuator, weighting and limits of an environment."""
     nominal = load_vehicle(options.vehicle)
+    if options.vehicle != defaults.vehicle:
+        check_wheels(defaults, nominal)
     if options.effects is not None:
         nominal = nominal.with_effects(options.effects)
     vehicle = simulated_vehicle(nominal, options)
