@@ -45,7 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="length of each log [s] (default 40)")
     parser.add_argument("--rate", type=float, default=200.0, metavar="HZ",
                         help="log sample rate (default 200)")
-    parser.add_argument("--vehicle", default="seed003_quarter_car",
+    parser.add_argument("--vehicle", default="carsim_class_a_quarter_car",
                         help="nominal quarter car: shipped config name or YAML path")
     parser.add_argument("--candidates", default=None, metavar="A,B,...",
                         help="try only these candidates (catalogue: also hide only these; default all)")

@@ -18,12 +18,21 @@ from typing import Any
 import numpy as np
 
 from ..config import Vehicle
-from ..roads import CosineBump, SumRoad, iso8608_road
+from .family_inputs import Inputs, make_inputs
 from .logs import write_log
 from .measurement import MeasurementChain, measure_signals
 from .synthetic import FIT_SPEEDS, HOLDOUT_SPEEDS
 from .truth_cases import Parts, answer, apply_ingredient, friction_law, mount_law, stop_laws
-from .truth_family import INTERNAL_RATE, Corner, G, HalfTruth, QuarterTruth, simulate_half, simulate_quarter
+from .truth_family import (
+    INTERNAL_RATE,
+    Corner,
+    G,
+    HalfTruth,
+    QuarterTruth,
+    simulate_half,
+    simulate_quarter,
+    truth_rate,
+)
 from .truth_laws import Damper, KneeDamper, SecondOrderActuator, StrutLaw, Tyre
 
 
@@ -102,9 +111,6 @@ HALF_CHANNELS = (
     "susp_defl_front",
     "susp_defl_rear",
 )
-TYRE_PATCH = 0.2
-"""Contact-patch length [m] over which the tyre envelopes the road (the truth's road input is the
-patch mean: a tyre cannot follow wavelengths shorter than its footprint)."""
 MIN_LIFTOFF_SHARE = 0.002
 """Share of samples without contact below which a hidden lift-off is not in the expected answer."""
 HALF_FIELDS = {
@@ -115,68 +121,6 @@ HALF_FIELDS = {
     "tire_stiffness": ("front_tire_stiffness",),
 }
 """Half-car field(s) reported by each parameter-error candidate (first: the value compared)."""
-
-
-def _road(rng: np.random.Generator, speed: float, duration: float, lead: float) -> SumRoad:
-    length = speed * duration + lead + 5.0
-    obstacles, x = [], speed * rng.uniform(2.0, 4.0) + lead
-    while x < length - 2.0:
-        obstacles.append(
-            CosineBump(
-                height=float(rng.uniform(0.02, 0.04) * rng.choice([-1.0, 1.0])),
-                length=float(rng.uniform(0.5, 1.5)),
-                position=float(x),
-            )
-        )
-        x += speed * rng.uniform(4.0, 7.0)
-    return SumRoad((iso8608_road("C", length, rng, dx=0.05), *obstacles))
-
-
-def _enveloped(road: SumRoad, x: np.ndarray, points: int = 9) -> np.ndarray:
-    """Road under a tyre of contact length :data:`TYRE_PATCH`: the mean elevation over the patch [m]."""
-    offsets = np.linspace(-0.5, 0.5, points) * TYRE_PATCH
-    return np.mean([road.elevation(x + o) for o in offsets], axis=0)
-
-
-def _multisine(rng: np.random.Generator, t: np.ndarray, rms: float) -> np.ndarray:
-    freqs = np.geomspace(0.3, 25.0, 60)
-    f = np.sin(2 * np.pi * freqs[None, :] * t[:, None] + rng.uniform(0, 2 * np.pi, freqs.size)[None, :]).sum(
-        axis=1
-    )
-    return f * rms / np.sqrt(np.mean(f**2))
-
-
-@dataclass(frozen=True)
-class Inputs:
-    """One log's true inputs: road at every half internal step [m], commands at the log rate [N]."""
-
-    road_half: np.ndarray
-    """(2 N + 1,) or (2 N + 1, 2) [m]."""
-    command: np.ndarray
-    """(T,) or (T, 2) [N]."""
-    speed: float
-
-
-def make_inputs(
-    rng: np.random.Generator,
-    model: str,
-    speed: float,
-    duration: float,
-    log_rate: float,
-    force_rms: float,
-    wheelbase: float = 0.0,
-    rate: float = INTERNAL_RATE,
-) -> Inputs:
-    """Road and multisine command of one log (see :mod:`.synthetic` for the design)."""
-    th = np.arange(round(2 * duration * rate) + 1) * (0.5 / rate)
-    t = np.arange(round(duration * log_rate) + 1) / log_rate
-    road = _road(rng, speed, duration, wheelbase + TYRE_PATCH)
-    front = _enveloped(road, speed * th + wheelbase + TYRE_PATCH)
-    if model == "quarter":
-        return Inputs(front - front[0], _multisine(rng, t, force_rms), speed)
-    rear = _enveloped(road, speed * th + TYRE_PATCH)
-    cmd = np.column_stack([_multisine(rng, t, force_rms), _multisine(rng, t, force_rms)])
-    return Inputs(np.column_stack([front - front[0], rear - rear[0]]), cmd, speed)
 
 
 def _corner(parts: Parts, m_u: float, k: float, c: float, kt: float, static: float, weight: float) -> Corner:
@@ -264,7 +208,7 @@ def build_truth(parts: Parts, nominal: Vehicle) -> QuarterTruth | HalfTruth:
 def simulate(truth, inputs: Inputs, log_rate: float, rate: float = INTERNAL_RATE) -> dict[str, np.ndarray]:
     """Internal-rate signals of ``truth`` under ``inputs``."""
     fn = simulate_quarter if isinstance(truth, QuarterTruth) else simulate_half
-    return fn(truth, inputs.road_half, inputs.command, 1.0 / log_rate, rate)
+    return fn(truth, inputs.road_half(rate), inputs.command, 1.0 / log_rate, rate)
 
 
 def axle_signals(sig: dict[str, np.ndarray], model: str) -> list[dict[str, np.ndarray]]:
@@ -310,18 +254,21 @@ def generate_case(
     folder: Path,
     duration: float,
     log_rate: float,
-    rate: float = INTERNAL_RATE,
+    rate: float | None = None,
 ) -> dict[str, Any]:
-    """Write ``fit.csv`` and ``holdout.csv`` of one case; returns the truth record (expected answer...)."""
+    """Write ``fit.csv`` and ``holdout.csv`` of one case; returns the truth record (expected answer...).
+
+    ``rate``: internal rate [Hz] (default :func:`truth_rate` of the case's truth).
+    """
     rng = np.random.default_rng([seed, index])
     model = spec.model
     vals, weight = nominal_values(nominal)
     wheelbase = nominal.params.wheelbase if model == "half" else 0.0
     speeds = (float(rng.uniform(*FIT_SPEEDS)), float(rng.uniform(*HOLDOUT_SPEEDS)))
-    exc = [make_inputs(rng, model, v, duration, log_rate, 0.08 * weight, wheelbase, rate) for v in speeds]
+    exc = [make_inputs(rng, model, v, duration, log_rate, 0.08 * weight, wheelbase) for v in speeds]
     parts = Parts()
     probe = (
-        axle_signals(simulate(build_truth(parts, nominal), exc[0], log_rate, rate), model)[0]
+        axle_signals(simulate(build_truth(parts, nominal), exc[0], log_rate), model)[0]
         if any(
             i in ("comp_stop_prog", "comp_stop_linear", "rebound_stop", "position_damping")
             for i in spec.ingredients
@@ -331,14 +278,15 @@ def generate_case(
     for ing in spec.ingredients:
         apply_ingredient(ing, parts, rng, probe, vals, weight)
     truth = build_truth(parts, nominal)
+    rate = truth_rate(truth) if rate is None else rate
     chain = MeasurementChain(log_rate=log_rate, **parts.chain)
     channels = QUARTER_CHANNELS if model == "quarter" else HALF_CHANNELS
-    paths, record = {}, {"speeds": list(speeds)}
+    paths, record = {}, {"speeds": list(speeds), "internal_rate": rate}
     for label, ex in zip(("fit", "holdout"), exc):
         sig = simulate(truth, ex, log_rate, rate)
         if label == "fit":
             expected, law = answer(parts, axle_signals(sig, model), vals, weight)
-        road = ex.road_half[::2]
+        road = ex.road_half(rate)[::2]
         hold = np.repeat(ex.command, round(rate / log_rate), axis=0)[: road.shape[0]]
         if model == "quarter":
             ins = {"road": road, "force": hold}

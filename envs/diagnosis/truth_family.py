@@ -307,3 +307,32 @@ def simulate_half(
         ]
     names += ["body_acc", "pitch_acc"]
     return {k: out[:, i] for i, k in enumerate(names)}
+
+
+STEP_LIMIT = 1.3
+"""Largest ``h x lambda`` of the truth's fastest mode the RK4 step may reach (stable to 2.78;
+at 1.3 the strongest Stribeck friction on the 11 kg half-car wheel stays within 0.3 % of a
+step four times smaller)."""
+
+
+def truth_rate(truth: QuarterTruth | HalfTruth, base: float = INTERNAL_RATE) -> float:
+    """Internal rate [Hz]: ``base`` doubled until the fastest mode meets :data:`STEP_LIMIT`.
+
+    The fastest mode is the stick-slip one of the friction's smooth sign (slope
+    ``breakaway / regularization`` on the lightest wheel), or a mount branch's relaxation.
+    """
+    corners = [truth.corner] if isinstance(truth, QuarterTruth) else [truth.front, truth.rear]
+    fastest = 0.0
+    for cn in corners:
+        wheel = cn.unsprung_mass - cn.mounted_mass
+        slope = max(cn.strut.damper.rebound.c_low, cn.strut.damper.compression.c_low)
+        fr = cn.strut.friction
+        if fr is not None:
+            slope += fr.breakaway / fr.regularization + fr.viscous
+        fastest = max(fastest, slope / wheel)
+        if cn.mount is not None:
+            fastest = max(fastest, *(r for _, r in cn.mount.branches))
+    rate = base
+    while fastest / rate > STEP_LIMIT and rate < 16 * base:
+        rate *= 2
+    return rate

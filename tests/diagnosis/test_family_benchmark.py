@@ -25,7 +25,7 @@ QUICK = ("damping_error", "tire_stiffness_error")
 
 @pytest.fixture(scope="module")
 def quarter():
-    return load_vehicle("seed003_quarter_car")
+    return load_vehicle("carsim_class_a_quarter_car")
 
 
 def _motion(seed=0, n=20000):
@@ -170,7 +170,10 @@ def test_harness_end_to_end_resumes_and_parallel_matches_serial(tmp_path, capsys
     monkeypatch.undo()
 
     plan = fb.select_cases("none_chain,c_error")
-    nominals = {"quarter": load_vehicle("seed003_quarter_car"), "half": load_vehicle("seed001_ev")}
+    nominals = {
+        "quarter": load_vehicle("carsim_class_a_quarter_car"),
+        "half": load_vehicle("ford_ka_ev_half_car"),
+    }
     par = fb.run_family([0], plan, nominals, duration=8.0, workers=2, candidates=QUICK, progress=False)
     for s, p in zip(cases, par):
         assert (s["selected"], s["gap_before"], s["gap_after"]) == (

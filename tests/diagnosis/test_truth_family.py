@@ -285,3 +285,20 @@ def test_half_car_truth_wheel_loads_match_the_project_model():
     loads = build_model(vehicle.params).static_tire_loads
     assert [truth.front.tyre.static_load, truth.rear.tyre.static_load] == pytest.approx(list(loads))
 
+
+
+def test_internal_rate_doubles_for_stiff_friction_and_converges():
+    from suspension_gym.envs.diagnosis.family_cases import build_truth, simulate
+    from suspension_gym.envs.diagnosis.family_inputs import make_inputs
+    from suspension_gym.envs.diagnosis.truth_cases import Parts
+    from suspension_gym.envs.diagnosis.truth_family import truth_rate
+
+    vehicle = _half_vehicle()
+    assert truth_rate(build_truth(Parts(), vehicle)) == 2000.0
+    stiff = build_truth(Parts(friction=(0.05, 1.6, 0.01, 0.0)), vehicle)
+    rate = truth_rate(stiff)
+    assert rate == 4000.0
+    ex = make_inputs(np.random.default_rng(0), "half", 20.0, 2.0, 200.0, 200.0, vehicle.params.wheelbase)
+    a = simulate(stiff, ex, 200.0, rate)["wheel_acc_front"][:: round(rate / 200)]
+    b = simulate(stiff, ex, 200.0, 2 * rate)["wheel_acc_front"][:: round(2 * rate / 200)]
+    assert np.sqrt(np.mean((a - b) ** 2)) < 0.005 * np.sqrt(np.mean(b**2))
