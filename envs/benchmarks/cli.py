@@ -1,4 +1,5 @@
-"""Benchmarks: simulator accuracy against solve_ivp, simulation throughput, env throughput.
+"""Benchmarks: simulator accuracy against solve_ivp, simulation throughput, env throughput
+(whole episodes, and the training-like protocols of ``envs.gym.bench_protocols``).
 
 Prints tables (``--json`` prints JSON instead) and, with ``--out DIR``, writes
 ``DIR/bench.json`` atomically. ``--quick`` shortens every run (for smoke tests); the
@@ -9,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 
-PARTS = ("accuracy", "throughput", "env")
+PARTS = ("accuracy", "throughput", "env", "protocols")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -64,6 +65,11 @@ def run(args: argparse.Namespace) -> int:
             from suspension_gym.envs.gym.bench import run_env_benchmark
 
             report["env"] = run_env_benchmark(quick=args.quick)
+    if "protocols" in parts:
+        # Training-like protocols (scattered resets, an episode boundary), next to CartPole-v1.
+        from suspension_gym.envs.gym.bench_protocols import run_protocol_benchmark
+
+        report["protocols"] = run_protocol_benchmark(quick=args.quick)
     if args.out:
         from pathlib import Path
 
@@ -88,4 +94,7 @@ def run(args: argparse.Namespace) -> int:
     if "env" in report and report["env"].get("table"):
         print("\nEnvironment throughput")
         print(report["env"]["table"])
+    if "protocols" in report:
+        print("\nEnvironment throughput under training-like protocols")
+        print(report["protocols"]["table"])
     return 0
