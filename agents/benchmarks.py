@@ -1,4 +1,5 @@
-"""Benchmark reproducing the issue-4 results: ``python -m suspension_gym.agents.benchmarks``.
+"""Benchmark of the trained agents against passive, LQR and the frontier, claim by claim:
+``python -m suspension_gym.agents.benchmarks``.
 
 Experiments (each a config key in configs/agents/sac.yaml):
 
@@ -116,7 +117,7 @@ def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 
         record["policies"][p.name] = score(env_id, p, task_kwargs, n_test)
         record["policies"][p.name]["details"] = repr(p)
     if not name.startswith("halfcar") and "effects" not in task_kwargs:
-        # What any controller without preview could give at all (issue 4 result 1's a_w clause).
+        # What any controller without preview could give at all (bounds the a_w claim).
         record["frontier_gains"] = _frontier_gains(env_id, json.dumps(task_kwargs, sort_keys=True))
     record["wall_time_s"] = time.time() - t0
     record["claims"] = claims(name, record)
@@ -181,7 +182,7 @@ def _paired(rec: dict, a: str, b: str) -> dict[str, float] | None:
 
 
 def claims(name: str, rec: dict) -> dict[str, Any]:
-    """The issue's numbers for one experiment (NaN where a policy is missing)."""
+    """The claims of the module docstring's table for one experiment (NaN where a policy is missing)."""
     out: dict[str, Any] = {}
     for agent in ("agent", "agent-best"):
         if agent not in rec["policies"]:

@@ -11,7 +11,7 @@
 # LQR gain, without it it passes 75-90 % within 20k steps. Without the 10x weight the half
 # car learns to run into the limit. Evaluation always uses the task itself (env_kwargs).
 #
-# Issue 4 result 1: SAC against the LQR bound with the same information. The observation is
+# Full-state agent: SAC against the LQR bound with the same information. The observation is
 # the sensor set below plus the full state (vehicle, Wk filter and road states: what the
 # LQR feeds back); the sensor-only agent is QuarterCar-v0-sensors.
 suspension_gym/QuarterCar-v0:
@@ -80,7 +80,7 @@ QuarterCar-v0-sensors:
   eval_episodes: 16
   checkpoint_freq: 50000
 
-# Issue 4 result 2: the same car with nonlinear effects, where LQR is no longer optimal. The
+# Limits agent: the same car with nonlinear effects, where LQR is no longer optimal. The
 # force is limited to 1000 N and 20 kN/s, soft bump stops engage after 50 mm of travel (the
 # episode ends at 80 mm) and the tyre can leave the road.
 #
@@ -127,7 +127,7 @@ QuarterCar-v0-limits:
   eval_episodes: 16
   checkpoint_freq: 50000
 
-# Issue 4 result 3: the seed 001 half car. HalfCar-v0's default vehicle is the EV conversion
+# Half-car agents: the Ford Ka half car. HalfCar-v0's default vehicle is the EV conversion
 # (seed001_ev); HalfCar-v0-ice trains the unconverted car for the comparison. Observations:
 # the seat, body, wheel, strut and tyre sensors plus the full state.
 suspension_gym/HalfCar-v0:

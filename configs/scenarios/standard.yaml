@@ -1,4 +1,4 @@
-# The standard evaluation suite of `suspension-gym evaluate` (issue 4, section 3).
+# The standard evaluation suite of `suspension-gym evaluate` and `demo`.
 #
 # Every policy drives exactly the same roads: each (scenario, seed) road is generated from
 # numpy.random.SeedSequence([seed_base, scenario index, seed]), a stream that training

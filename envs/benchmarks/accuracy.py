@@ -1,6 +1,6 @@
 """Accuracy of the fixed-step simulator against ``scipy.integrate.solve_ivp``.
 
-Scenario (issue spec): 20 s of an ISO 8608 class C road at 20 m/s, outputs at 1 kHz. The
+Scenario: 20 s of an ISO 8608 class C road at 20 m/s, outputs at 1 kHz. The
 road is piecewise linear in space (the package's road representation), here on a 0.1 m
 grid, so the reference integrates each 5 ms segment separately with DOP853 at
 ``rtol=1e-10`` (no solver ever steps across a kink of the input). The error measure is the

@@ -32,7 +32,8 @@ DEFAULT_SIZES = (1, 64, 1024, 4096)
 DEFAULT_ROUNDS = 3
 TARGETS = {"single_vs_cartpole": 0.3,
            "suspension_gym/QuarterCar-v0": 5e6, "suspension_gym/HalfCar-v0": 1e6}
-"""Issue 3 targets: single-env rate >= 0.3 x CartPole-v1's; native vector env at N = 4096."""
+"""Throughput targets: single-env rate >= 0.3 x CartPole-v1's; native vector env [env-steps/s] at
+N = 4096."""
 
 
 def _actions(space, n: int, seed: int = 0) -> list:
@@ -123,7 +124,7 @@ def run_env_benchmark(env_ids=DEFAULT_ENVS, sizes=DEFAULT_SIZES, min_time: float
     """Throughput of the suspension envs next to ``reference``, as a JSON-ready dict.
 
     The result holds ``single``, ``vector`` and ``ratios`` by env id and batch size,
-    ``targets`` (issue 3's, passed or not), ``machine`` and ``table`` (:func:`format_table`).
+    ``targets`` (:data:`TARGETS`, passed or not), ``machine`` and ``table`` (:func:`format_table`).
 
     Parameters
     ----------

@@ -16,7 +16,8 @@ from ..io import write_text_atomic
 from .items import Item, SeedResult, check_unique
 
 SEEDS = ("seed003", "seed001", "seed002", "seed000")
-"""Reproduced seeds, in report order (seed 004 has no reproduction item in the issue)."""
+"""Reproduced seeds, in report order (seed 004, the Formula Student paper, has no number
+reproduced here)."""
 TITLES = {
     "seed000": "Seed 000: Fiat Panda rear suspension with in-wheel motors (000_2757edbcc49af7e7.txt)",
     "seed001": "Seed 001: Ford Ka ICE -> EV conversion, 6-DOF half car (001_01f27f058d4b0ec3.txt)",
