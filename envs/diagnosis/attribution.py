@@ -130,11 +130,15 @@ class Attributor:
         self.rules = rules or SelectionRules()
         self.progress = progress
         self.evaluations = 0
+        self.base: list[Term] = []
+        """Terms applied under every explanation and not fitted by it: the measurement-chain
+        model (:func:`.candidates.measurement_candidate`) once the data ask for it."""
 
     # --- building blocks -------------------------------------------------------------
     def compose(self, terms: list[Term]) -> Variant:
         variant = Variant(self.nominal)
-        for t in terms:
+        names = {t.name for t in terms}
+        for t in [*(b for b in self.base if b.name not in names), *terms]:
             variant = t.candidate.apply(variant, t.values, self.nominal)
         return variant
 

@@ -8,9 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from ..io import agg_pyplot
+from ..io import agg_pyplot, save_figure_atomic, write_json_atomic, write_text_atomic
 from .benchmark import NONE, confusion
-from .files import save_figure_atomic, write_json_atomic, write_text_atomic
 from .synthetic import HIDDEN_NAMES
 
 SHORT = {NONE: "none", "damper_asymmetry": "dampAsym", "coulomb_friction": "friction",

@@ -21,6 +21,7 @@ such a candidate is reported as "nominal within tolerance", never selected.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -198,6 +199,10 @@ class Candidate:
         vehicle = variant.vehicle
         if self.kind == "gain":
             return variant.replace(gain=variant.gain * values["gain"])
+        if self.kind == "chain":
+            rep = self.report(values, nominal)
+            cutoff = rep["cutoff"] if rep["cutoff"] < self.specs[1].upper * (1 - 1e-6) else math.inf
+            return variant.replace(output_delay=rep["delay"], output_cutoff=cutoff)
         if self.kind == "sensor":
             key = self.name.split(".", 1)[0].removeprefix("sensor_")
             return variant.with_sensor(self.channel, **{key: values[key]})
@@ -259,6 +264,13 @@ class Candidate:
         if self.name in ("bump_stop", "rebound_stop"):
             if values["clearance"] >= self.scale:
                 return f"clearance {values['clearance']:.3g} m beyond the largest deflection on that side"
+            return None
+        if self.kind == "chain":
+            rep = self.report(values, nominal)
+            # The filter's own group delay counts: 4th-order Butterworth, 2.61 / (2 pi fc).
+            lag = rep["delay"] + 2.6131 / (2 * math.pi * rep["cutoff"])
+            if lag < LAG_TOLERANCE:
+                return "measurement-chain delay below 0.5 ms"
             return None
         if self.name == "actuator_lag":
             rep = self.report(values, nominal)
@@ -384,6 +396,23 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
                                (ParamSpec("offset", -20.0 * rms, 20.0 * rms, (0.0,), "", log=False),),
                                scale=rms))
     return cands, skipped
+
+
+MEASUREMENT_DELAY = "measurement_delay"
+"""Name of the measurement-chain candidate (every output late by one delay)."""
+
+
+def measurement_candidate(dt: float) -> Candidate:
+    """The measurement chain: output delay [s] and anti-alias cut-off [Hz] (see :mod:`.variant`).
+
+    Not a property of the vehicle: when the data need it, it is fitted before the vehicle
+    candidates, kept under all of them and reported as the measurement chain. The cut-off's
+    upper bound (20x the sample rate) stands for "no filter".
+    """
+    fs = 1.0 / dt
+    return Candidate(MEASUREMENT_DELAY, "chain", (
+        ParamSpec("delay", 1e-4, 0.1, (1e-4, 0.003), "s", floor_is_zero=True),
+        ParamSpec("cutoff", 0.1 * fs, 20 * fs, (0.3 * fs, 20 * fs), "Hz", hard=(False, True))))
 
 
 def conflicts(a: str, b: str) -> bool:

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..config import Vehicle
 from .gap import gap_dict, pooled_nrmse
 from .logs import MeasuredLog
 from .replay import Replay, Replayer
-from .variant import Variant
+from .variant import Variant, chain_filtered
 
 WINDOW = 2.0
 """Length of the time windows that cluster residuals for parameter uncertainty [s]."""
@@ -61,11 +63,12 @@ class LogSet:
         """Replay of a :class:`Variant`: input maps in the replay, sensor maps on its channels."""
         replay = self.replayer.run(variant.vehicle, gain=variant.gain, mode=mode, max_step=max_step,
                                    delay=variant.delay)
-        if not variant.sensors:
+        chain = variant.output_delay > 0 or math.isfinite(variant.output_cutoff)
+        if not variant.sensors and not chain:
             return replay
         outputs = []
-        for y in replay.outputs:
-            y = y.copy()
+        for log, y in zip(self.logs, replay.outputs):
+            y = chain_filtered(y, log.dt, variant.output_delay, variant.output_cutoff) if chain else y.copy()
             for name, g, b in variant.sensors:
                 j = replay.names.index(name)
                 y[:, j] = g * y[:, j] + b

@@ -7,6 +7,7 @@ leaves nothing behind.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from dataclasses import dataclass, field
@@ -14,8 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config import Vehicle
-from .attribution import Attributor, Scored, SelectionRules
-from .candidates import CANDIDATE_NAMES, SENSOR_KINDS, build_candidates
+from .attribution import Attributor, Scored, SelectionRules, Term
+from .candidates import CANDIDATE_NAMES, SENSOR_KINDS, build_candidates, measurement_candidate
 from .dataset import LogSet
 from .gap import gap_dict, noise_floor
 from .localize import bands, regimes, windows
@@ -72,6 +73,8 @@ class Diagnosis:
     settings: DiagnosisSettings
     evaluations: int = 0
     """Replays run by the attribution."""
+    chain: Scored | None = None
+    """The measurement-chain model under every explanation (output delay), when the data need it."""
 
 
 def load_logs(fit_paths: list[str | os.PathLike], holdout_paths: list[str | os.PathLike]
@@ -135,12 +138,21 @@ def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
         cands = [c for c in cands if c.name in wanted or c.name.split(".", 1)[0] in wanted]
     with tqdm(total=None, desc="diagnose", unit="fit", disable=not progress, leave=False) as bar:
         attributor = Attributor(nominal, fit, hold, settings.rules, progress=bar)
-        singles, selected, steps, noise = select(attributor, cands, j0, noise)
-    if selected is None:
-        variant = Variant(nominal)
+        chain, j_chain = _measurement_chain(attributor, j0, noise, settings)
+        singles, selected, steps, noise = select(attributor, cands, j_chain, noise)
+        if chain is not None and selected is not None:
+            # The chain's delay was fitted on the nominal model: refit it with the explanation.
+            bar.set_postfix_str("joint refit with the measurement chain", refresh=False)
+            joint = attributor.fit([*attributor.base, *selected.terms], max_nfev=settings.rules.joint_nfev)
+            if joint.j_fit <= selected.j_fit:
+                attributor.base = [t for t in joint.terms if t.candidate.kind == "chain"]
+                chain = dataclasses.replace(chain, terms=attributor.base, intervals=joint.intervals)
+                vehicle_terms = [t for t in joint.terms if t.candidate.kind != "chain"]
+                selected = dataclasses.replace(joint, terms=vehicle_terms)
+    variant = attributor.compose(selected.terms if selected is not None else [])
+    if selected is None and chain is None:
         aug_hold, gap_after = nom_hold, gap_before
     else:
-        variant = attributor.compose(selected.terms)
         aug_hold = hold.predict_variant(variant, mode="sequential")
         gap_after = hold.gap(aug_hold)
         # The selected model's residual bounds the sensor noise too (usually the tightest).
@@ -152,10 +164,31 @@ def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
         nominal=nominal, augmented=variant.augmented_vehicle(), gain=variant.gain, variant=variant,
         fit=fit, holdout=hold,
         nominal_holdout=nom_hold, augmented_holdout=aug_hold, singles=singles, selected=selected,
-        steps=steps, skipped=skipped, gap_before=gap_before, gap_after=gap_after, noise=noise,
+        steps=steps, skipped=skipped, gap_before=gap_before, gap_after=gap_after, noise=noise, chain=chain,
         localization=localization, seconds=time.perf_counter() - t0, settings=settings,
         evaluations=attributor.evaluations,
     )
+
+
+def _measurement_chain(att: Attributor, j0: float, noise: dict, settings: DiagnosisSettings
+                       ) -> tuple[Scored | None, float]:
+    """Fit the measurement chain's output delay on the nominal model; keep it when it is needed.
+
+    It must pass the same holdout test as a vehicle candidate and be more than a practical
+    no-change; it then sits under every explanation (``att.base``). Returns (the chain fit or
+    ``None``, holdout ``J`` the selection starts from).
+    """
+    rules = settings.rules
+    jn = noise["overall"] ** 2
+    cand = measurement_candidate(float(np.median([log.dt for log in att.fit_set.logs])))
+    att.tick(cand.name)
+    fitted = att.fit([Term(cand, cand.starts()[0])], grid_for=cand.name)
+    gain = j0 - fitted.j_holdout
+    needed = rules.gap_left(j0, jn) and gain > rules.threshold(j0, jn, 1)
+    if not needed or fitted.irrelevant(att.nominal):
+        return None, j0
+    att.base = list(fitted.terms)
+    return fitted, fitted.j_holdout
 
 
 def diagnose_files(fit_paths, holdout_paths, settings: DiagnosisSettings | None = None,

@@ -7,8 +7,8 @@ import os
 from pathlib import Path
 from typing import Any
 
+from ..io import write_json_atomic, write_text_atomic
 from .family_benchmark import NONE, confusion
-from .files import write_json_atomic, write_text_atomic
 
 
 def format_confusion(results: list[dict]) -> str:

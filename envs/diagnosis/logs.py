@@ -33,8 +33,9 @@ from typing import Any
 import numpy as np
 
 from ..config import Vehicle
+from ..csv_cells import cell_location, parse_number
+from ..io import write_json_atomic, write_text_atomic
 from .channels import FORCE_COLUMNS, OUTPUT_COLUMNS, ROAD_COLUMNS, quantity
-from .files import write_json_atomic, write_text_atomic
 from .manifest import column_factors, manifest_path, read_manifest, vehicle_from_manifest
 
 MIN_SAMPLES = 256
@@ -139,19 +140,7 @@ def _parse_rows(path: str, text: str, header_len: int) -> tuple[np.ndarray, list
                              f"the header has {header_len}")
         values = []
         for name, cell in zip(header, cells):
-            where = f"{path}: column {name.strip()!r}, row {row} (line {reader.line_num})"
-            cell = cell.strip()
-            if not cell:
-                raise ValueError(f"{where}: empty value")
-            try:
-                value = float(cell)
-            except ValueError:
-                raise ValueError(f"{where}: cannot parse {cell!r} as a number") from None
-            if np.isnan(value):
-                raise ValueError(f"{where}: value is NaN")
-            if not np.isfinite(value):
-                raise ValueError(f"{where}: value is infinite")
-            values.append(value)
+            values.append(parse_number(cell, cell_location(path, name, row, reader.line_num)))
         rows.append(values)
         lines.append(reader.line_num)
     return np.array(rows, dtype=float).reshape(-1, header_len), lines

@@ -8,8 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ..io import agg_pyplot
-from .files import save_figure_atomic
+from ..io import agg_pyplot, save_figure_atomic
 
 WINDOWS_PLOTTED = 3
 """Worst windows drawn in ``windows.png``."""

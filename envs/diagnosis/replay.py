@@ -8,7 +8,7 @@ starts at rest in static equilibrium over the first road sample.
 Two ways to run, same model and same simulator:
 
 * **sequential** - one pass over the whole log (all logs of one sample rate batched). Linear
-  models use the simulator's exact lifted map (its documented ``_PhiT``/``_RT``/``_UT``
+  models use the simulator's exact lifted map (its documented ``PhiT``/``RT``/``UT``
   matrices) with the input terms formed for all steps at once, which is exact and ~10x faster
   than calling ``step`` per sample; models with actuator delay or limits call ``step``.
 * **segmented** - for nonlinear models (RK4). The log is cut into short segments that run as
@@ -195,13 +195,13 @@ class Replayer:
         # One control step per log interval with substeps=1: the lifted input of step k is
         # [road_k, road_k+1] and the held command u_k (see Simulator.step, exact branch).
         pairs = np.concatenate([road[:, :-1], road[:, 1:]], axis=2)
-        drive = pairs @ sim._RT + force[:, :-1] @ sim._UT
-        x = propagate(state.x, sim._PhiT, drive)
+        drive = pairs @ sim.RT + force[:, :-1] @ sim.UT
+        x = propagate(state.x, sim.PhiT, drive)
         rate = np.zeros_like(road)
         rate[:, 1:] = (road[:, 1:] - road[:, :-1]) / sim.h
         applied = np.zeros_like(force)
         applied[:, 1:] = force[:, :-1]
-        y = x @ sim._CT + np.concatenate([road, rate, applied], axis=2) @ sim._DT
+        y = x @ sim.CT + np.concatenate([road, rate, applied], axis=2) @ sim.DT
         return [y[b, :lengths[b]] for b in range(n)], [x[b, :lengths[b]] for b in range(n)]
 
     def _sequential_step(self, sim: Simulator, idx: list[int], gain: float, keep_states: bool = False,

@@ -7,13 +7,14 @@ succeeded, so a failed run leaves no partial report.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from pathlib import Path
 from typing import Any
 
+from ..io import write_json_atomic, write_text_atomic
 from .attribution import Scored
 from .diagnose import Diagnosis
-from .files import write_json_atomic, write_text_atomic
 from .gap import shrink
 
 REPORT_VERSION = 2
@@ -41,6 +42,8 @@ def build_report(diag: Diagnosis) -> dict[str, Any]:
     """The JSON report (keys of issue 5 plus context)."""
     rules = diag.settings.rules
     j0, jn = diag.gap_before["overall"] ** 2, diag.noise["overall"] ** 2
+    if diag.chain is not None:
+        j0 = diag.chain.j_holdout  # candidates are judged on top of the measurement chain
     candidates = []
     for s in diag.singles:
         term = _params(s, diag)[0]
@@ -74,6 +77,7 @@ def build_report(diag: Diagnosis) -> dict[str, Any]:
         "verdict": _verdict(diag, outcome),
         "unexplained": _rest(diag) if outcome in ("partly unexplained", "unexplained") else None,
         "flags": flags,
+        "measurement_chain": _chain(diag),
         "localization": diag.localization,
         "candidates": candidates,
         "skipped_candidates": [{"effect": k, "reason": v} for k, v in diag.skipped.items()],
@@ -103,25 +107,50 @@ def _gain_note(gain: float, sensors=()) -> str:
     return "; ".join(notes)
 
 
+def _chain(diag: Diagnosis) -> dict[str, Any] | None:
+    if diag.chain is None:
+        return None
+    t = diag.chain.terms[0]
+    rep = t.candidate.report(t.values, diag.nominal)
+    ci = diag.chain.intervals.get(t.name, {})
+    cutoff = diag.variant.output_cutoff
+    return {"output_delay_s": rep["delay"], "anti_alias_cutoff_hz": cutoff if math.isfinite(cutoff) else None,
+            "interval_95": list(ci.get("delay", (None, None))),
+            "cutoff_interval_95": list(ci.get("cutoff", (None, None))),
+            "gap_with_chain_only": diag.chain.gap_holdout,
+            "note": "every measured output lags the model by this delay (anti-alias filter group delay "
+                    "or a clock offset) and passes a 4th-order Butterworth low-pass at the cut-off; "
+                    "a property of the data acquisition, not of the vehicle"}
+
+
 def _outcome(diag: Diagnosis, significant: bool) -> str:
-    """``no gap``, ``explained``, ``partly unexplained`` or ``unexplained``."""
+    """``no gap``, ``explained``, ``partly unexplained`` or ``unexplained``.
+
+    ``no gap`` also when the measurement chain alone brings the gap to the noise floor: the
+    vehicle then matches its nominal model.
+    """
     if not significant:
         return "no gap"
-    if diag.selected is None:
+    if diag.selected is None and diag.chain is None:
         return "unexplained"
     if diag.gap_after["overall"] > UNEXPLAINED_FACTOR * diag.noise["overall"]:
         return "partly unexplained"
-    return "explained"
+    return "explained" if diag.selected is not None else "no gap"
 
 
 def _verdict(diag: Diagnosis, outcome: str) -> str:
     b, n, a = diag.gap_before["overall"], diag.noise["overall"], diag.gap_after["overall"]
+    chain = ""
+    if diag.chain is not None:
+        chain = "the measurement chain (anti-alias filter and delay)"
     if outcome == "no gap":
+        if chain:
+            return f"no gap: the holdout NRMSE {b:.3g} falls to {a:.3g} (noise floor {n:.3g}) with {chain}"
         return f"no gap: the holdout NRMSE {b:.3g} is at the sensor-noise floor {n:.3g}"
     if outcome == "unexplained":
         return (f"unexplained: gap {b:.3g} (noise floor {n:.3g}) that no candidate explains on the holdout "
                 f"data; the model lacks something outside the catalogue")
-    names = " + ".join(diag.selected.names)
+    names = " + ".join([*([chain] if chain else []), *(diag.selected.names if diag.selected else ())])
     if outcome == "partly unexplained":
         return (f"partly unexplained: gap {b:.3g} -> {a:.3g} with {names}, still "
                 f"{a / n:.2g}x the noise floor {n:.3g}; see 'unexplained' for where the rest lies")
@@ -169,7 +198,14 @@ def markdown(report: dict[str, Any]) -> str:
                      f"{_fmt(after['channels'][c])} |")
     lines += [f"| **overall** | {_fmt(before['overall'])} | {_fmt(floor['overall'])} "
               f"| {_fmt(after['overall'])} |", "",
-              f"Shrink: {100 * report['shrink']:.1f} %.", "", "## Selected explanation", ""]
+              f"Shrink: {100 * report['shrink']:.1f} %.", ""]
+    chain = report["measurement_chain"]
+    if chain:
+        lo, hi = chain["interval_95"]
+        lines += [f"Measurement chain: outputs lag the model by {1e3 * chain['output_delay_s']:.3g} ms "
+                  f"(95 % interval {_fmt(lo)} to {_fmt(hi)} s) behind an anti-alias low-pass at "
+                  f"{_fmt(chain['anti_alias_cutoff_hz'])} Hz, modelled under every explanation.", ""]
+    lines += ["## Selected explanation", ""]
     if report["selected"]:
         for s in report["selected"]:
             ci = ", ".join(f"{k} [{_fmt(lo)}, {_fmt(hi)}]" for k, (lo, hi) in s["intervals_95"].items())

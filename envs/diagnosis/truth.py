@@ -53,7 +53,8 @@ class TruthCar:
             raise ValueError("the truth simulator supports every benchmark effect but tire_contact "
                              "and actuator_limits")
         if not (self.gain != 0 and math.isfinite(self.gain)):
-            raise ValueError(f"gain must be non-zero and finite (negative = reversed command), got {self.gain!r}")
+            raise ValueError(f"gain must be non-zero and finite (negative = reversed command), "
+                             f"got {self.gain!r}")
 
 
 class _Plant:

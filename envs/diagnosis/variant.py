@@ -8,7 +8,13 @@ offset (an accelerometer that includes gravity) act on the logged inputs and out
   is realised exactly on average over each log interval (the interval's held value is the
   time-weighted mix of the two commands it overlaps), so the replay stays on the exact linear
   path and the objective is smooth in ``delay``;
-* a measured channel is modelled as ``sensor_gain * model_output + sensor_offset``.
+* a measured channel is modelled as ``sensor_gain * model_output + sensor_offset``;
+* the measurement chain passes every output through an anti-alias filter and a delay before
+  sampling: the replayed outputs are multiplied in the frequency domain by
+  ``exp(-2 pi i f output_delay) B(f / output_cutoff)``, ``B`` the 4th-order Butterworth low-pass
+  of data-acquisition systems (a linear-phase FIR or a clock offset is the delay alone). The
+  product is applied to the whole log with one FFT; its circular wrap only touches the first
+  milliseconds, which the diagnosis skips anyway.
 """
 
 from __future__ import annotations
@@ -32,12 +38,19 @@ class Variant:
     """Actuator dead time between logged command and force [s]."""
     sensors: tuple[tuple[str, float, float], ...] = ()
     """``(channel, gain [-], offset [channel unit])`` of the channels whose sensor is corrected."""
+    output_delay: float = 0.0
+    """Delay of every measured output behind the model (measurement chain) [s]."""
+    output_cutoff: float = math.inf
+    """Cut-off of the measurement chain's 4th-order Butterworth anti-alias filter [Hz] (inf: none)."""
 
     def __post_init__(self) -> None:
         if not math.isfinite(self.gain):
             raise ValueError(f"actuator gain must be finite, got {self.gain!r}")
         if not (math.isfinite(self.delay) and self.delay >= 0):
             raise ValueError(f"actuator delay must be a non-negative finite time [s], got {self.delay!r}")
+        if not (math.isfinite(self.output_delay) and self.output_delay >= 0):
+            raise ValueError(f"output delay must be a non-negative finite time [s], "
+                             f"got {self.output_delay!r}")
 
     def sensor(self, channel: str) -> tuple[float, float]:
         """``(gain, offset)`` of ``channel``'s sensor (``(1, 0)`` if uncorrected)."""
@@ -52,10 +65,11 @@ class Variant:
         g = g if gain is None else float(gain)
         b = b if offset is None else float(offset)
         rest = tuple(s for s in self.sensors if s[0] != channel)
-        return Variant(self.vehicle, self.gain, self.delay, (*rest, (channel, g, b)))
+        return self.replace(sensors=(*rest, (channel, g, b)))
 
     def replace(self, **changes) -> Variant:
-        fields = {"vehicle": self.vehicle, "gain": self.gain, "delay": self.delay, "sensors": self.sensors}
+        fields = {"vehicle": self.vehicle, "gain": self.gain, "delay": self.delay, "sensors": self.sensors,
+                  "output_delay": self.output_delay, "output_cutoff": self.output_cutoff}
         fields.update(changes)
         return Variant(**fields)
 
@@ -92,3 +106,22 @@ def delayed_command(force: np.ndarray, delay: float, dt: float) -> np.ndarray:
     if m + 1 < t:
         out[m + 1:] += f * force[:t - m - 1]
     return out
+
+
+ANTI_ALIAS_ORDER = 4
+"""Order of the Butterworth low-pass of the measurement-chain model."""
+
+
+def chain_filtered(y: np.ndarray, dt: float, delay: float, cutoff: float) -> np.ndarray:
+    """Samples ``(T, n)`` after the measurement chain: delay [s] and Butterworth cut-off [Hz]."""
+    from scipy.signal import butter, freqs
+
+    if delay <= 0 and not math.isfinite(cutoff):
+        return y
+    t = y.shape[0]
+    f = np.fft.rfftfreq(t, dt)
+    h = np.exp(-2j * np.pi * f * delay)
+    if math.isfinite(cutoff):
+        b, a = butter(ANTI_ALIAS_ORDER, 1.0, analog=True)
+        h = h * freqs(b, a, 2 * np.pi * f / cutoff)[1]
+    return np.fft.irfft(np.fft.rfft(y, axis=0) * h[:, None], n=t, axis=0)
