@@ -238,12 +238,20 @@ class LQRPreviewPolicy(FullStatePolicy):
     :attr:`env_kwargs`, for control step ``dt`` [s]); the gain is designed on the first
     :meth:`reset` from that env's system and reward. ``road_class`` and ``speed`` only set the
     intensity of the predicted cost. Force actuator only.
+
+    With ``compensate_latency`` (default) the controller knows its sensor's latency ``L dt``
+    (the env's ``preview_sensor.latency``, a timestamp in a real system): the preview measured
+    ``L`` steps ago holds the road from then, so ``p_{L+j} - p_L`` is the road ``j`` steps ahead
+    of now, exactly, and the gain is designed for the ``horizon - L dt`` that remains. Height
+    noise and distance errors are not compensated (unknown to the controller).
     """
 
     def __init__(self, horizon: float = PREVIEW_HORIZON, dt: float = 0.01, name: str = "lqr-preview",
-                 road_class: str = "C", speed: float = 20.0) -> None:
+                 road_class: str = "C", speed: float = 20.0, compensate_latency: bool = True) -> None:
         self.horizon, self.dt, self.name = float(horizon), float(dt), name
         self.road_class, self.speed = road_class, speed
+        self.compensate_latency = bool(compensate_latency)
+        self._lag = 0
         self.env_kwargs = preview_kwargs(horizon, dt)
         self.design: PreviewDesign | None = None
         self._key = None
@@ -258,16 +266,24 @@ class LQRPreviewPolicy(FullStatePolicy):
         if missing:
             raise ValueError(f"lqr-preview needs the env keyword preview_times={times} (missing {missing})")
         self._p_idx = np.array([names.index(f"preview_{t:g}s") for t in times], dtype=int)
-        key = (id(core.asm.sim.system), core.layout.G.tobytes(), float(core.options.dt))
+        dt = float(core.options.dt)
+        lag = round(core.options.preview_sensor.latency / dt) if self.compensate_latency else 0
+        if lag >= len(times):
+            raise ValueError(f"the preview latency ({lag} steps) leaves nothing of the "
+                             f"{self.horizon} s horizon")
+        key = (id(core.asm.sim.system), core.layout.G.tobytes(), dt, lag)
         if key != self._key:
-            self.design = design_for_env(env, self.horizon, self.road_class, self.speed)
-            self._key = key
+            self.design = design_for_env(env, (len(times) - lag) * dt, self.road_class, self.speed)
+            self._key, self._lag = key, lag
 
     def force(self, obs: np.ndarray) -> np.ndarray:
         """Unclipped preview-LQR force [N], (M, n_act)."""
         o = np.atleast_2d(np.asarray(obs, dtype=float))
         x, r = self._state(o)
-        return self.design.force(x, r, o[:, self._p_idx])
+        p = o[:, self._p_idx]
+        if self._lag:  # realign the delayed preview on the road under the wheel now
+            p = p[:, self._lag:] - p[:, self._lag - 1:self._lag]
+        return self.design.force(x, r, p)
 
     def act(self, obs: np.ndarray, info: Mapping[str, Any] | None = None) -> np.ndarray:
         obs = np.asarray(obs)

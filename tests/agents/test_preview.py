@@ -108,3 +108,22 @@ def test_catalog_name():
     (pol,) = make_policy("lqr-preview", ENV, {"dt": 0.02})
     assert isinstance(pol, LQRPreviewPolicy)
     assert pol.env_kwargs["preview_times"][:2] == (0.02, 0.04)
+
+
+def test_latency_compensation_recovers_the_ideal_preview():
+    """A 30 ms old preview, realigned on the road under the wheel now, is as good as the ideal
+    sensor's (0.22 s of it remain); read as if it were current it is worse than no preview."""
+    env_id = "suspension_gym/QuarterCarPreview-v0"
+    seeds = [8_000_000 + k for k in range(4)]
+    base = {"road": {"obstacle_probability": 0.0, "iso_classes": ["C"]}, "episode_length": 4.0}
+
+    def reward(policy, sensor):
+        return rollout(env_id, policy, seeds, {**base, "preview_sensor": sensor}).reward
+
+    ideal = reward(LQRPreviewPolicy(), {})
+    late = {"latency": 0.03}
+    compensated = reward(LQRPreviewPolicy(), late)
+    naive = reward(LQRPreviewPolicy(compensate_latency=False), late)
+    lqr = reward(LQRPolicy(), {})
+    assert np.mean(compensated) == pytest.approx(np.mean(ideal), rel=0.02)
+    assert np.mean(naive) < np.mean(lqr) < np.mean(compensated)
