@@ -50,6 +50,13 @@ EFFECT_CANDIDATES = ("damper_asymmetry", "coulomb_friction", "bump_stop", "rebou
                      "actuator_lag", "mount_viscoelasticity")
 """Effects tried by the diagnosis (``bump_stop`` is the compression stop, ``rebound_stop`` the
 rebound one: both are the catalogue's ``bump_stop`` effect, each side with its own clearance)."""
+NOT_CANDIDATES = {
+    "tire_contact": "replaces the tyre law as a whole; a nominal model that has it states it (manifest "
+                    "'effects'), and tire_liftoff is the candidate for a tyre that leaves the road",
+    "actuator_limits": "saturation is a data-sheet value of the actuator, and a log holds the command, "
+                       "not the delivered force it would be fitted from",
+}
+"""Catalogue effects that are not candidates, and why."""
 PARAMETER_CANDIDATES = ("unsprung_mass_error", "sprung_mass_error", "spring_stiffness_error",
                         "damping_error", "tire_stiffness_error")
 """Parameter-error candidates (``<parameter>_error``)."""

@@ -26,14 +26,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import Vehicle
-from ..physics.effects import Effects
+from ..physics.effects import NONLINEAR_EFFECTS, Effects
+from ..physics.params import strut_damping_fields
 from ..sim.simulator import Simulator
 from .logs import MeasuredLog
 from .variant import delayed_command
 
-NONLINEAR_EFFECTS = ("damper_asymmetry", "coulomb_friction", "bump_stop", "tire_liftoff", "tire_contact",
-                     "actuator_limits")
-"""Effects removed to form a model's linear part (they leave the state layout unchanged)."""
 RK4_MAX_STEP = 2.5e-3
 """Longest RK4 step of a replay [s]; the road is linear inside a log interval anyway."""
 RK4_STEP_FACTOR = 6.0
@@ -41,8 +39,6 @@ RK4_STEP_FACTOR = 6.0
 inside RK4's stability limit (2.78); the stiffest modes (friction stick, lag) decay fast."""
 MODAL_CONDITION_LIMIT = 1e6
 """Largest eigenvector condition number of the lifted map propagated mode by mode."""
-STRUT_DAMPING_FIELDS = ("damping", "front_damping", "rear_damping")
-"""Parameter fields of the linear strut damping (per model)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,7 +65,7 @@ def linear_part(vehicle: Vehicle) -> Vehicle:
     da = fx.damper_asymmetry
     if da is not None:
         mean = 0.5 * (da.rebound_damping + da.compression_damping)
-        fields = [f for f in STRUT_DAMPING_FIELDS if hasattr(vehicle.params, f)]
+        fields = strut_damping_fields(vehicle.params)
         out = out.replace(params=vehicle.params.replace(**dict.fromkeys(fields, mean)))
     return out
 

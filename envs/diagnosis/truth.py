@@ -35,6 +35,8 @@ TRUTH_RTOL = 1e-8
 TRUTH_OUTPUTS = ("body_acc", "wheel_acc", "susp_defl", "susp_vel", "body_disp", "wheel_disp",
                  "tire_force", "tire_load_ratio", "actuator_force")
 """Outputs of :func:`simulate_truth`."""
+UNSUPPORTED_EFFECTS = ("tire_contact", "actuator_limits")
+"""Catalogue effects this truth does not simulate (no diagnosis candidate either)."""
 
 
 @dataclass(frozen=True)
@@ -49,9 +51,10 @@ class TruthCar:
     """Actual actuator force per unit command [-] (negative: the command is reversed)."""
 
     def __post_init__(self) -> None:
-        if self.effects.tire_contact is not None or self.effects.actuator_limits is not None:
-            raise ValueError("the truth simulator supports every benchmark effect but tire_contact "
-                             "and actuator_limits")
+        present = [n for n in UNSUPPORTED_EFFECTS if getattr(self.effects, n) is not None]
+        if present:
+            raise ValueError(f"the truth simulator supports every benchmark effect but "
+                             f"{' and '.join(UNSUPPORTED_EFFECTS)} (got {', '.join(present)})")
         if not (self.gain != 0 and math.isfinite(self.gain)):
             raise ValueError(f"gain must be non-zero and finite (negative = reversed command), "
                              f"got {self.gain!r}")

@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from .params import ZenerMount, _coerce_floats, check_positive
 
@@ -24,6 +24,10 @@ class DamperAsymmetry:
 
     Replaces the linear suspension damping of every strut.
     """
+
+    nonlinear: ClassVar[bool] = True
+    """Whether the effect makes the dynamics nonlinear; nonlinear effects
+    are removed to form a model's linear part."""
 
     rebound_damping: float
     """Coefficient while extending, d_dot > 0 [N s/m]."""
@@ -44,6 +48,10 @@ class CoulombFriction:
     (0.05-0.5 m/s) makes it indistinguishable from the discontinuous law.
     """
 
+    nonlinear: ClassVar[bool] = True
+    """Whether the effect makes the dynamics nonlinear; nonlinear effects
+    are removed to form a model's linear part."""
+
     friction_force: float
     """Break-away / sliding friction force magnitude [N]."""
     smoothing_velocity: float = 0.01
@@ -63,6 +71,10 @@ class BumpStop:
     ``d > rebound_clearance``. Each side has its own stiffness; a side with zero stiffness has
     no stop (a compression-only bump stop is ``rebound_stiffness: 0``), but not both.
     """
+
+    nonlinear: ClassVar[bool] = True
+    """Whether the effect makes the dynamics nonlinear; nonlinear effects
+    are removed to form a model's linear part."""
 
     clearance: float
     """Free compression travel from static ride height [m]."""
@@ -100,6 +112,10 @@ class TireLiftoff:
     dynamic tyre load cannot fall below minus the static load. No parameters.
     """
 
+    nonlinear: ClassVar[bool] = True
+    """Whether the effect makes the dynamics nonlinear; nonlinear effects
+    are removed to form a model's linear part."""
+
 
 @dataclass(frozen=True)
 class TireContact:
@@ -109,6 +125,10 @@ class TireContact:
     for penetration ``delta > 0``, clipped at zero (no adhesion). The static penetration
     follows from the static load. Replaces the linear tyre stiffness and damping.
     """
+
+    nonlinear: ClassVar[bool] = True
+    """Whether the effect makes the dynamics nonlinear; nonlinear effects
+    are removed to form a model's linear part."""
 
     stiffness: float = 5.2e5
     """Contact stiffness [N/m**exponent]."""
@@ -127,6 +147,10 @@ class TireContact:
 class ActuatorLag:
     """First-order lag and pure delay between force command and force: F' = (u(t-delay) - F)/tau."""
 
+    nonlinear: ClassVar[bool] = False
+    """Whether the effect makes the dynamics nonlinear (a lag and a delay are linear); nonlinear effects
+    are removed to form a model's linear part."""
+
     time_constant: float
     """Lag time constant tau [s] (0 = no lag)."""
     delay: float = 0.0
@@ -140,6 +164,10 @@ class ActuatorLag:
 @dataclass(frozen=True)
 class ActuatorLimits:
     """Force and slew-rate saturation of the actuator."""
+
+    nonlinear: ClassVar[bool] = True
+    """Whether the effect makes the dynamics nonlinear (the slew-rate limit clips the force rate);
+    nonlinear effects are removed to form a model's linear part."""
 
     max_force: float = math.inf
     """Force saturation |F| <= max_force [N]."""
@@ -162,6 +190,10 @@ class MountViscoelasticity:
     effect it becomes its own body, attached to the wheel through ``mount`` (seed 003).
     The in-wheel-motor model has its two mounts natively and rejects this effect.
     """
+
+    nonlinear: ClassVar[bool] = False
+    """Whether the effect makes the dynamics nonlinear (a Zener mount is linear); nonlinear effects
+    are removed to form a model's linear part."""
 
     mounted_mass: float
     """Mass moved out of the unsprung mass onto the mount [kg]."""
@@ -187,7 +219,11 @@ EFFECT_TYPES: dict[str, type] = {
     "actuator_limits": ActuatorLimits,
     "mount_viscoelasticity": MountViscoelasticity,
 }
-"""Catalogue name -> parameter class."""
+"""Catalogue name -> parameter class. Adding an effect is one class here plus its entry; the
+registry test (``tests/physics/test_effect_registry.py``) names every consumer it must reach."""
+
+NONLINEAR_EFFECTS: tuple[str, ...] = tuple(n for n, cls in EFFECT_TYPES.items() if cls.nonlinear)
+"""Effects removed to form a model's linear part (they leave the state layout unchanged)."""
 
 
 @dataclass(frozen=True)
@@ -251,11 +287,8 @@ class Effects:
         """True if any effect makes the dynamics nonlinear (lag/delay/mounts stay linear)."""
         if self.actuator_limits is not None and math.isfinite(self.actuator_limits.max_rate):
             return True
-        return any(
-            getattr(self, n) is not None
-            for n in ("damper_asymmetry", "coulomb_friction", "bump_stop", "tire_liftoff",
-                      "tire_contact")
-        )
+        # Force saturation alone clips the command: the dynamics stay linear.
+        return any(getattr(self, n) is not None for n in NONLINEAR_EFFECTS if n != "actuator_limits")
 
     def replace(self, **changes) -> Effects:
         """A copy with effects added (parameter objects or mappings) or removed (``None``)."""
