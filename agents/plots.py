@@ -1,4 +1,9 @@
-"""Evaluation plots (matplotlib, Agg backend, PNG next to ``results.json``)."""
+"""Evaluation plots (matplotlib, Agg backend, PNG next to ``results.json``).
+
+Every axis carries its unit; legends sit outside the axes (right of them), so they never
+cover a trace; a time history that ended before the episode length (a termination: the
+rollout stops recording there) ends in a cross.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ..envs.gym.layout import output_unit
 from ..envs.io import agg_pyplot, save_figure_atomic
 from .report import METRICS
 
@@ -20,17 +26,38 @@ def metric_bars(results: Mapping[str, Any], metric: str, out_dir: Path) -> Path:
     width = 0.8 / max(len(policies), 1)
     x = np.arange(len(scenarios))
     fig, ax = plt.subplots(figsize=(max(8.0, 0.7 * len(scenarios) * max(1, len(policies) / 4)), 4.2))
+    early = False
     for i, p in enumerate(policies):
         s = [summary[p][sc][metric] for sc in scenarios]
         mean = np.array([v["mean"] for v in s])
         err = np.array([[v["mean"] - v["ci_low"] for v in s], [v["ci_high"] - v["mean"] for v in s]])
-        ax.bar(x + (i - (len(policies) - 1) / 2) * width, mean, width, yerr=err, capsize=2, label=p)
+        bars = ax.bar(x + (i - (len(policies) - 1) / 2) * width, mean, width, yerr=err, capsize=2, label=p)
+        for bar, sc in zip(bars, scenarios):
+            if summary[p][sc].get("terminated", {}).get("mean", 0.0) > 0:  # shorter episodes
+                bar.set_hatch("xx")
+                early = True
+    if early:
+        ax.bar([np.nan], [np.nan], color="white", edgecolor="k", hatch="xx",
+               label="some episodes terminated")
     ax.set_xticks(x, scenarios, rotation=45, ha="right")
     ax.set_ylabel(f"{label} [{unit}]")
     ax.set_title(f"{results['env_id']}: {label} (mean, 95 % CI over seeds)")
-    ax.legend(fontsize=7, ncol=min(4, len(policies)))
+    ax.set_xlabel("scenario")
+    outside_legend(ax)
     ax.grid(axis="y", alpha=0.3)
     return save_figure_atomic(fig, out_dir / f"bars_{metric}.png")
+
+
+def outside_legend(ax, handles=None, labels=None) -> None:
+    """Legend right of ``ax``, outside it (the figure is saved with a tight bounding box)."""
+    if handles is None:
+        handles, labels = ax.get_legend_handles_labels()
+    ax.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+
+
+def signal_label(name: str) -> str:
+    """Axis label of a recorded signal with its SI unit, e.g. ``body_acc_w [m/s^2]``."""
+    return f"{name} [{output_unit(name)}]"
 
 
 def worst_obstacle(results: Mapping[str, Any], reference: str = "passive") -> str | None:
@@ -54,13 +81,22 @@ def time_histories(traces: Mapping[str, Any], scenario: str, out_dir: Path) -> P
     signals = [k for k in first if k.endswith("_w") or k.startswith(("tire_load_ratio", "susp_defl",
                                                                        "actuator_force"))]
     fig, axes = plt.subplots(len(signals), 1, figsize=(9, 1.8 * len(signals)), sharex=True, squeeze=False)
+    ended = False
     for ax, sig in zip(axes[:, 0], signals):
         for p, tr in data.items():
             y = tr[sig]
-            ax.plot(np.arange(y.size) * dt, y, lw=0.9, label=p)
-        ax.set_ylabel(sig, fontsize=8)
+            (line,) = ax.plot(np.arange(y.size) * dt, y, lw=0.9, label=p)
+            last = np.flatnonzero(np.isfinite(y))
+            if last.size and last[-1] < y.size - 1:  # recorded up to a termination
+                ax.plot(last[-1] * dt, y[last[-1]], "x", color=line.get_color(), ms=8, mew=2)
+                ended = True
+        ax.set_ylabel(signal_label(sig), fontsize=8)
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=7, ncol=4)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    if ended:
+        handles.append(plt.Line2D([], [], ls="none", marker="x", color="k", ms=8, mew=2))
+        labels.append("episode terminated")
+    outside_legend(axes[0, 0], handles, labels)
     axes[0, 0].set_title(f"{scenario}: time histories (first seed)")
     axes[-1, 0].set_xlabel("time [s]")
     return save_figure_atomic(fig, out_dir / f"time_history_{scenario}.png")
@@ -89,14 +125,20 @@ def acceleration_psd(traces: Mapping[str, Any], scenario: str, out_dir: Path, we
             f, s = psd(y, fs, nperseg=min(256, y.size))
             ax.loglog(f[1:], s[1:], lw=1.0, label=p)
         ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel(f"PSD of {sig} [(m/s^2)^2/Hz]")
+        unit = output_unit(sig)
+        ax.set_ylabel(f"PSD of {sig} [({unit})^2/Hz]")
         ax.grid(alpha=0.3, which="both")
         tw = ax.twinx()
         fw = np.geomspace(0.5, fs / 2, 200)
         tw.semilogx(fw, np.abs(analog_response(fw, weighting)) ** 2, "k--", lw=0.8, label=f"|{weighting}|^2")
         tw.set_ylabel(f"|{weighting}|^2 [-]")
-        ax.legend(fontsize=7)
         ax.set_title(f"{scenario}: {sig}")
+    handles, labels = axes[0, -1].get_legend_handles_labels()
+    extra, extra_labels = tw.get_legend_handles_labels()
+    # One legend (the policies are the same in every panel), right of the last panel's
+    # weighting axis: past its tick labels, not over them.
+    axes[0, -1].legend(handles + extra, labels + extra_labels, fontsize=7, loc="upper left",
+                       bbox_to_anchor=(1.14, 1.0), borderaxespad=0.0)
     return save_figure_atomic(fig, out_dir / f"psd_{scenario}.png")
 
 
@@ -134,7 +176,7 @@ def tradeoff(sweeps: Mapping[str, Mapping[str, Any]], results: Mapping[str, Any]
         ax.set_ylabel("a_w RMS [m/s^2]")
         ax.set_title(f"{sc} (damping in N s/m)")
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=7)
+    outside_legend(axes[0, -1])
     return save_figure_atomic(fig, out_dir / "tradeoff.png")
 
 
