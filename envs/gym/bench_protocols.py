@@ -35,7 +35,7 @@ import numpy as np
 
 DEFAULT_ENVS = ("suspension_gym/QuarterCar-v0", "suspension_gym/HalfCar-v0")
 REFERENCE = "CartPole-v1"
-TARGETS = {  # issue 13, section 1.2: ratios to CartPole-v1 under the same protocol
+TARGETS = {  # throughput targets: ratios to CartPole-v1's vector env under the same protocol
     "held": {"suspension_gym/QuarterCar-v0": 0.5, "suspension_gym/HalfCar-v0": 0.2},
     "fresh": {"suspension_gym/QuarterCar-v0": 0.8, "suspension_gym/HalfCar-v0": 0.3},
     "single": {"suspension_gym/QuarterCar-v0": 0.5, "suspension_gym/HalfCar-v0": 0.5},
@@ -212,7 +212,7 @@ def _ratios(result: dict[str, Any], env_ids) -> dict[str, Any]:
 
 
 def _targets(result: dict[str, Any], n: int) -> dict[str, bool]:
-    """Issue 13's targets (N = 4096 only; actions drawn with ``action_space.sample()``)."""
+    """:data:`TARGETS` met or not (N = 4096 only; actions drawn with ``action_space.sample()``)."""
     out = {}
     if n != 4096:
         return out
