@@ -120,9 +120,9 @@ def test_parameter_scores_and_verdicts():
 
 def test_generation_is_deterministic(quarter, tmp_path):
     spec = next(s for s in CASE_PLAN if s.name == "knee_asym+stribeck")
-    a = generate_case(spec, quarter, 3, 7, tmp_path / "a", 5.0, 200.0)
-    b = generate_case(spec, quarter, 3, 7, tmp_path / "b", 5.0, 200.0)
-    c = generate_case(spec, quarter, 4, 7, tmp_path / "c", 5.0, 200.0)
+    a = generate_case(spec, quarter, 3, 7, tmp_path / "a", 3.0, 200.0)
+    b = generate_case(spec, quarter, 3, 7, tmp_path / "b", 3.0, 200.0)
+    c = generate_case(spec, quarter, 4, 7, tmp_path / "c", 3.0, 200.0)
     for label in ("fit", "holdout"):
         assert a["paths"][label].read_text() == b["paths"][label].read_text()
         assert a["paths"][label].read_text() != c["paths"][label].read_text()
@@ -139,7 +139,7 @@ def _args(out, *extra):
             "--cases",
             "none_chain,c_error",
             "--duration",
-            "8",
+            "6",
             "--out",
             str(out),
             "--no-progress",
@@ -174,7 +174,7 @@ def test_harness_end_to_end_resumes_and_parallel_matches_serial(tmp_path, capsys
         "quarter": load_vehicle("carsim_class_a_quarter_car"),
         "half": load_vehicle("ford_ka_ev_half_car"),
     }
-    par = fb.run_family([0], plan, nominals, duration=8.0, workers=2, candidates=QUICK, progress=False)
+    par = fb.run_family([0], plan, nominals, duration=6.0, workers=2, candidates=QUICK, progress=False)
     for s, p in zip(cases, par):
         assert (s["selected"], s["gap_before"], s["gap_after"]) == (
             p["selected"],
@@ -183,25 +183,12 @@ def test_harness_end_to_end_resumes_and_parallel_matches_serial(tmp_path, capsys
         )
 
 
-def test_catalogue_family_still_available(tmp_path):
+def test_catalogue_family_keeps_its_arguments(tmp_path):
+    # The catalogue benchmark itself runs in test_cli.py::test_benchmark_cli_small.
     p = argparse.ArgumentParser()
     benchmark_cli.add_arguments(p)
-    args = p.parse_args(
-        [
-            "--family",
-            "catalogue",
-            "--cases",
-            "1",
-            "--duration",
-            "6",
-            "--out",
-            str(tmp_path),
-            "--no-progress",
-            "--candidates",
-            ",".join(QUICK),
-        ]
-    )
-    assert benchmark_cli.run(args) == 0
-    assert json.loads((tmp_path / "benchmark.json").read_text())["cases"][0]["hidden"] == []
     with pytest.raises(ValueError, match="single integer --seed"):
         benchmark_cli.run(p.parse_args(["--family", "catalogue", "--seed", "0,1", "--out", str(tmp_path)]))
+    with pytest.raises(ValueError, match="independent family only"):
+        benchmark_cli.run(p.parse_args(["--family", "catalogue", "--workers", "2", "--out", str(tmp_path)]))
+    assert not any(tmp_path.iterdir())
