@@ -1,5 +1,5 @@
-"""Benchmark of the trained agents against passive, LQR and the frontier, claim by claim:
-``python -m suspension_gym.agents.benchmarks``.
+"""``python -m suspension_gym.agents.benchmarks``: the trained agents against passive, LQR and
+the frontier, claim by claim.
 
 Experiments (each a config key in configs/agents/sac.yaml):
 
@@ -13,8 +13,8 @@ quarter_      QuarterCar-v0 defaults, sensor-like            the same, for the r
 sensors       observations only
 limits        QuarterCar-v0 + actuator_limits, bump_stop,    agent reward > clipped LQR
               tire_liftoff
-halfcar_ice   HalfCar-v0, vehicle seed001_ice                rear-seat a_w below passive
-halfcar_ev    HalfCar-v0, vehicle seed001_ev                 share of the EV comfort loss
+halfcar_ice   HalfCar-v0, vehicle ford_ka_ice_half_car       rear-seat a_w below passive
+halfcar_ev    HalfCar-v0, vehicle ford_ka_ev_half_car        share of the EV comfort loss
                                                              recovered
 ============  =============================================  ==============================
 
@@ -260,7 +260,7 @@ def markdown(results: dict[str, Any]) -> str:
 def main(argv: list[str] | None = None) -> int:
     from ..envs.io import write_json_atomic, write_text_atomic
 
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     parser.add_argument("--out", default="benchmark_results")
     parser.add_argument("--runs", default="runs", help="run directories (trained into with --train)")
     parser.add_argument("--train", action="store_true", help="train the agents first")

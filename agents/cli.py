@@ -1,4 +1,4 @@
-"""The ``suspension-gym`` command line.
+"""``suspension-gym``: the command line (subcommand table and dispatch).
 
 Each subcommand lives in its own module exposing ``add_arguments(parser)`` and
 ``run(args) -> int``; modules are imported only when their subcommand runs, so

@@ -167,7 +167,7 @@ def seed003_damping_study(weighting: str = "Wk_seed003") -> dict[str, float]:
     from ..envs.sim.weighting import weighting_filter
 
     wk = weighting_filter(weighting)
-    params = load_vehicle("seed003_in_wheel_s400").params.replace(lower_mount=None, upper_mount=None)
+    params = load_vehicle("carsim_class_a_in_wheel_s400").params.replace(lower_mount=None, upper_mount=None)
 
     def system_of(p) -> StateSpace:
         return build_model(p).state_space().series_filter("body_acc", wk, "a_w")

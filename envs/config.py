@@ -2,20 +2,22 @@
 
 A vehicle file::
 
-    name: seed003_quarter_car
+    name: carsim_class_a_quarter_car   # <vehicle>_<model>
     model: quarter_car            # quarter_car | in_wheel_quarter_car | half_car
-    source: "003_16a51ce0f608854a.txt, Table 1"
+    source: "<the paper: authors, title, venue, year>; 003_16a51ce0f608854a.txt, Table 1"
     description: ...
     parameters: {sprung_mass: 187.5, ...}   # names of the model's parameter dataclass
     effects: {bump_stop: {clearance: 0.08, stiffness: 2.0e5}}   # optional
 
-Unknown keys anywhere raise ``ValueError`` listing the valid ones.
+Unknown keys anywhere raise ``ValueError`` listing the valid ones. The names of version 0.1
+(``seed001_ev``, ...) still load, with a ``DeprecationWarning`` (:data:`RENAMED_VEHICLES`).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import os
+import warnings
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -30,6 +32,18 @@ from .physics.network import VehicleModel
 from .physics.params import PARAMS_BY_MODEL, ZenerMount
 
 VEHICLE_KEYS = ("name", "model", "source", "description", "parameters", "effects")
+RENAMED_VEHICLES: dict[str, str] = {
+    "seed000_panda_rear": "fiat_panda_rear_quarter_car",
+    "seed000_panda_rear_motor": "fiat_panda_rear_in_wheel_motor_quarter_car",
+    "seed001_ev": "ford_ka_ev_half_car",
+    "seed001_ice": "ford_ka_ice_half_car",
+    "seed002_conventional": "in_wheel_ev_no_motor_quarter_car",
+    "seed002_in_wheel": "in_wheel_ev_quarter_car",
+    "seed003_quarter_car": "carsim_class_a_quarter_car",
+    "seed003_in_wheel_s400": "carsim_class_a_in_wheel_s400",
+}
+"""Old shipped vehicle name -> new one; the old names load with a ``DeprecationWarning``
+until the next minor version."""
 
 
 def config_dir(kind: str = "vehicles") -> Path:
@@ -144,6 +158,11 @@ def load_vehicle(spec: str | os.PathLike | Vehicle | Any) -> Vehicle:
         raise ValueError(f"vehicle must be a config name, a YAML path or parameters, got {spec!r}")
     path = Path(spec)
     if path.suffix not in (".yaml", ".yml"):
+        if str(spec) in RENAMED_VEHICLES:
+            new = RENAMED_VEHICLES[str(spec)]
+            warnings.warn(f"vehicle {str(spec)!r} is now called {new!r}; the old name will be removed "
+                          "in the next minor version", DeprecationWarning, stacklevel=2)
+            spec = new
         shipped = config_dir() / f"{spec}.yaml"
         if not shipped.exists():
             raise ValueError(f"unknown vehicle {str(spec)!r}; shipped: {', '.join(list_vehicles())}")

@@ -128,7 +128,7 @@ QuarterCar-v0-limits:
   checkpoint_freq: 50000
 
 # Half-car agents: the Ford Ka half car. HalfCar-v0's default vehicle is the EV conversion
-# (seed001_ev); HalfCar-v0-ice trains the unconverted car for the comparison. Observations:
+# (ford_ka_ev_half_car); HalfCar-v0-ice trains the unconverted car for the comparison. Observations:
 # the seat, body, wheel, strut and tyre sensors plus the full state.
 suspension_gym/HalfCar-v0:
   n_timesteps: 150000
@@ -167,7 +167,7 @@ HalfCar-v0-ice:
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: true}
   env_kwargs:
-    vehicle: seed001_ice
+    vehicle: ford_ka_ice_half_car
     observations: [seat_acc_front, seat_acc_rear, body_acc_front, body_acc_rear, wheel_acc_front,
                    wheel_acc_rear, susp_defl_front, susp_defl_rear, susp_vel_front, susp_vel_rear,
                    tire_defl_front, tire_defl_rear, seat_acc_front_w, seat_acc_rear_w, speed]

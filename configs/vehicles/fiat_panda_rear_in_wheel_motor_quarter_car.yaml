@@ -1,7 +1,11 @@
+# Paper: P. Dukalski, B. Bedkowski, K. Parczewski, H. Wnek, A. Urbas, K. Augustynek, "Dynamics of
+#   the vehicle rear suspension system with electric motors mounted in wheels", Eksploatacja i
+#   Niezawodnosc - Maintenance and Reliability (www.ein.org.pl), 2019
+# Paper text: 000_2757edbcc49af7e7.txt. Formerly named seed000_panda_rear_motor (that name still loads, with a DeprecationWarning).
 # Seed 000 (000_2757edbcc49af7e7.txt): Fiat Panda III rear suspension, one wheel, with the
 # KOMEL SMZs200S32 in-wheel motor masses, as a quarter car.
 # Sprung mass: one of the "two concentrated masses (180 kg)" of section 5, per wheel.
-# Unsprung mass, Table 2 per wheel: the 34.6 kg of seed000_panda_rear (half twist beam,
+# Unsprung mass, Table 2 per wheel: the 34.6 kg of fiat_panda_rear_quarter_car (half twist beam,
 # axle shaft, wheel disk, brake drum, rim, tyre) + stator 24 + rotor 12 = 70.6 kg; the
 # motor is rigidly fixed to the beam (anchor disc, section 3), so it is plain unsprung mass.
 # Spring and damper: unchanged, k = 1.8e4 N/m and c = 2.4e3 N s/m (Table 3; section 4.2:
@@ -9,10 +13,10 @@
 # both configurations").
 # Tyre: the nonlinear contact of Table 4 (5.2e5 N/m, exponent 1.1, 4.8e3 N s/m); the
 # linear tyre_stiffness is its tangent at the static load W = 250.6 kg * g (see
-# seed000_panda_rear.yaml).
-name: seed000_panda_rear_motor
+# fiat_panda_rear_quarter_car.yaml).
+name: fiat_panda_rear_in_wheel_motor_quarter_car
 model: quarter_car
-source: "000_2757edbcc49af7e7.txt, Tables 2-4 and section 5 (with motor masses)"
+source: "P. Dukalski, B. Bedkowski, K. Parczewski, H. Wnek, A. Urbas, K. Augustynek, 'Dynamics of the vehicle rear suspension system with electric motors mounted in wheels', Eksploatacja i Niezawodnosc - Maintenance and Reliability (www.ein.org.pl), 2019; 000_2757edbcc49af7e7.txt, Tables 2-4 and section 5 (with motor masses)"
 description: "Fiat Panda III rear corner with in-wheel motor masses, Adams contact of Table 4"
 parameters:
   sprung_mass: 180.0

@@ -1,3 +1,7 @@
+# Paper: P. Dukalski, B. Bedkowski, K. Parczewski, H. Wnek, A. Urbas, K. Augustynek, "Dynamics of
+#   the vehicle rear suspension system with electric motors mounted in wheels", Eksploatacja i
+#   Niezawodnosc - Maintenance and Reliability (www.ein.org.pl), 2019
+# Paper text: 000_2757edbcc49af7e7.txt. Formerly named seed000_panda_rear (that name still loads, with a DeprecationWarning).
 # Seed 000 (000_2757edbcc49af7e7.txt): Fiat Panda III rear suspension, one wheel, no
 # in-wheel motor, as a quarter car.
 # Sprung mass: one of the "two concentrated masses (180 kg)" added for the body weight
@@ -12,9 +16,9 @@
 # is switched on below; the linear tyre_stiffness is its tangent stiffness at the static
 # load, 1.1 * 5.2e5 * delta0**0.1 with delta0 = (W / 5.2e5)**(1/1.1), W = 214.6 kg * g, used
 # only by the linearised model (equilibrium, modal analysis, step-size choice).
-name: seed000_panda_rear
+name: fiat_panda_rear_quarter_car
 model: quarter_car
-source: "000_2757edbcc49af7e7.txt, Tables 2-4 and section 5 (no motor)"
+source: "P. Dukalski, B. Bedkowski, K. Parczewski, H. Wnek, A. Urbas, K. Augustynek, 'Dynamics of the vehicle rear suspension system with electric motors mounted in wheels', Eksploatacja i Niezawodnosc - Maintenance and Reliability (www.ein.org.pl), 2019; 000_2757edbcc49af7e7.txt, Tables 2-4 and section 5 (no motor)"
 description: "Fiat Panda III rear corner without in-wheel motor, Adams contact of Table 4"
 parameters:
   sprung_mass: 180.0

@@ -1,5 +1,7 @@
-"""Benchmarks: simulator accuracy against solve_ivp, simulation throughput, env throughput
-(whole episodes, and the training-like protocols of ``envs.gym.bench_protocols``).
+"""``suspension-gym bench``: simulator accuracy, simulation throughput and env throughput.
+
+Accuracy against solve_ivp, simulation throughput, env throughput (whole episodes, and the
+training-like protocols of ``envs.gym.bench_protocols``).
 
 Prints tables (``--json`` prints JSON instead) and, with ``--out DIR``, writes
 ``DIR/bench.json`` atomically. ``--quick`` shortens every run (for smoke tests); the

@@ -1,4 +1,4 @@
-"""Simulation throughput: simulated vehicle-seconds per wall-clock second."""
+"""Simulation throughput (``suspension-gym bench --only throughput``): vehicle-seconds per wall second."""
 
 from __future__ import annotations
 
@@ -11,11 +11,11 @@ from ..sim.simulator import Simulator
 from .accuracy import ALL_EFFECTS
 
 CASES = (
-    ("quarter_car", "seed003_quarter_car", None),
-    ("quarter_car + all effects", "seed003_quarter_car", ALL_EFFECTS),
-    ("in_wheel", "seed003_in_wheel_s400", None),
-    ("half_car", "seed001_ev", None),
-    ("half_car + all effects", "seed001_ev", ALL_EFFECTS),
+    ("quarter_car", "carsim_class_a_quarter_car", None),
+    ("quarter_car + all effects", "carsim_class_a_quarter_car", ALL_EFFECTS),
+    ("in_wheel", "carsim_class_a_in_wheel_s400", None),
+    ("half_car", "ford_ka_ev_half_car", None),
+    ("half_car + all effects", "ford_ka_ev_half_car", ALL_EFFECTS),
 )
 
 

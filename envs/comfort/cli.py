@@ -1,4 +1,4 @@
-"""ISO 2631-1 metrics of acceleration records in a CSV file.
+"""``suspension-gym comfort``: ISO 2631-1 metrics of acceleration records in a CSV file.
 
 The CSV needs a header with a "time" column [s] and one or more acceleration columns
 [m/s^2]. Each column is frequency weighted, then its weighted RMS a_w [m/s^2], VDV

@@ -1,4 +1,4 @@
-"""Environment throughput benchmark (``suspension-gym bench`` env part).
+"""Environment throughput benchmark (``suspension-gym bench --only env``).
 
 Measures, in one process and one run, the steps per second of each single environment
 (through :func:`gymnasium.make`, wrappers included) and the env-steps per second of its native

@@ -7,7 +7,7 @@ from .config import EnvDefaults
 from .docs import COMMON
 
 HALF_CAR = EnvDefaults(
-    vehicle="seed001_ev", max_force=2000.0, travel_limit=0.10,
+    vehicle="ford_ka_ev_half_car", max_force=2000.0, travel_limit=0.10,
     comfort_signals=("seat_acc_front", "seat_acc_rear"),
     observations=("seat_acc_front", "seat_acc_rear", "body_acc_front", "body_acc_rear",
                   "wheel_acc_front", "wheel_acc_rear", "susp_defl_front", "susp_defl_rear",
@@ -21,8 +21,8 @@ class HalfCarEnv(SuspensionEnv):
     ## Description
 
     Body heave and pitch, front and rear wheels and a front and a rear seat on their own
-    springs (vehicle ``seed001_ev``: the Ford Ka converted to electric drive, seed 001 Tables
-    4-5; ``vehicle="seed001_ice"`` gives the unconverted car). The rear wheel follows the
+    springs (vehicle ``ford_ka_ev_half_car``: the Ford Ka converted to electric drive, seed 001 Tables
+    4-5; ``vehicle="ford_ka_ice_half_car"`` gives the unconverted car). The rear wheel follows the
     front one on the same road, one wheelbase (2.42 m) behind. Two force actuators, front and
     rear. The comfort term uses the Wk-weighted accelerations of both seats.
 

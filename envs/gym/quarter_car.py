@@ -7,11 +7,11 @@ from .config import EnvDefaults
 from .docs import COMMON
 
 QUARTER_CAR = EnvDefaults(
-    vehicle="seed003_quarter_car", max_force=1500.0, travel_limit=0.08,
+    vehicle="carsim_class_a_quarter_car", max_force=1500.0, travel_limit=0.08,
     comfort_signals=("body_acc",), observations=("body_acc", "wheel_acc", "susp_defl", "susp_vel"),
 )
 IN_WHEEL = EnvDefaults(
-    vehicle="seed003_in_wheel_s400", max_force=1500.0, travel_limit=0.08,
+    vehicle="carsim_class_a_in_wheel_s400", max_force=1500.0, travel_limit=0.08,
     comfort_signals=("body_acc",), observations=("body_acc", "wheel_acc", "susp_defl", "susp_vel"),
 )
 
@@ -19,7 +19,7 @@ PREVIEW_SENSOR = {"height_noise": 0.002, "distance_error": 0.05, "latency": 0.02
 """Default preview sensor of ``QuarterCarPreview-v0``: 2 mm height noise, points 5 cm farther
 than reported, 20 ms old (a camera / lidar road scanner; set ``preview_sensor`` to change)."""
 QUARTER_CAR_PREVIEW = EnvDefaults(
-    vehicle="seed003_quarter_car", max_force=1500.0, travel_limit=0.08,
+    vehicle="carsim_class_a_quarter_car", max_force=1500.0, travel_limit=0.08,
     comfort_signals=("body_acc",), observations=("body_acc", "wheel_acc", "susp_defl", "susp_vel"),
     options={"preview_times": tuple(round(0.01 * k, 2) for k in range(1, 26)),
              "preview_sensor": PREVIEW_SENSOR},
@@ -71,7 +71,7 @@ class QuarterCarEnv(SuspensionEnv):
 
     One corner of a car: the body (sprung mass, 187.5 kg) on a spring, damper and force
     actuator over the wheel (unsprung mass, 36.35 kg), which rides on the tyre spring over an
-    ISO 8608 random road (vehicle ``seed003_quarter_car``, seed 003 Table 1). The agent
+    ISO 8608 random road (vehicle ``carsim_class_a_quarter_car``, seed 003 Table 1). The agent
     commands the actuator every ``dt`` = 10 ms to trade ride comfort (ISO 2631 Wk-weighted
     body acceleration) against road holding (dynamic tyre load) within the suspension travel.
     The physics runs at 1 ms with the exact discretisation of the linear model (RK4 once a
@@ -87,7 +87,7 @@ class InWheelQuarterCarEnv(SuspensionEnv):
     ## Description
 
     The quarter car of seed 003 with an Elaphe S400 in-wheel motor (17.6 kg) hung between
-    wheel and suspension arm on two Zener rubber mounts (vehicle ``seed003_in_wheel_s400``:
+    wheel and suspension arm on two Zener rubber mounts (vehicle ``carsim_class_a_in_wheel_s400``:
     chassis 187.5 kg, arm 11.35 kg, motor, wheel 25 kg; 10 states). The actuator acts between
     chassis and arm. Everything else is as in ``QuarterCar-v0``; ``full_state`` additionally
     exposes the arm, motor and mount states, and ``motor_acc`` / ``arm_acc`` are available as

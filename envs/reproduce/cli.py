@@ -1,5 +1,6 @@
-"""Reproduce the source papers' numbers: writes DIR/reproduction.json, DIR/reproduction.md and
-DIR/figures/*.png.
+"""``suspension-gym reproduce``: the source papers' numbers next to ours.
+
+Writes DIR/reproduction.json, DIR/reproduction.md and DIR/figures/*.png.
 
 Each JSON item is {"id", "paper", "quantity", "unit", "paper_value", "ours", "rel_diff",
 "note"}; ids are stable (e.g. seed003.f_u.m2_17.6).

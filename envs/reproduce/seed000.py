@@ -4,9 +4,10 @@
 85 mm base) and a rectangular one (44 x 200 mm) at ~12 km/h, without and with the masses
 of two in-wheel motors (section 4.2). The paper's model is an MSC.Adams multibody model
 with the nonlinear tyre-road contact of Table 4; ours is the quarter car of the shipped
-``seed000_panda_rear`` / ``seed000_panda_rear_motor`` files (Table 2 masses, Table 3 spring
-and damper, the ``tire_contact`` effect of Table 4) driven by the rigid-wheel envelope of
-the obstacle (tyre radius 0.29 m, the Panda's 175/65 R14: the paper gives none).
+``fiat_panda_rear_quarter_car`` / ``fiat_panda_rear_in_wheel_motor_quarter_car`` files
+(Table 2 masses, Table 3 spring and damper, the ``tire_contact`` effect of Table 4) driven
+by the rigid-wheel envelope of the obstacle (tyre radius 0.29 m, the Panda's 175/65 R14:
+the paper gives none).
 
 Reported by the paper as numbers: the wheel-centre natural frequency of ~4.5 Hz seen in the
 velocity and acceleration spectra (Figs 13-14) and a body VDV rising "from 6 to 12" with the
@@ -39,7 +40,7 @@ WINDOW = 3.0
 DT = 1e-3
 """Output step [s]."""
 OBSTACLES = {"triangular": seed000_triangular, "rectangular": seed000_rectangular}
-MOTOR = {"no_motor": "seed000_panda_rear", "motor": "seed000_panda_rear_motor"}
+MOTOR = {"no_motor": "fiat_panda_rear_quarter_car", "motor": "fiat_panda_rear_in_wheel_motor_quarter_car"}
 NOMINAL = {"spring_stiffness": 1.8e4, "damping": 2.4e3}
 SWEEPS = {
     "k": ("spring_stiffness", (1.2e4, 1.8e4, 2.4e4), "N/m"),

@@ -1,7 +1,7 @@
 """Seed 001 reproduction: seat comfort of the Ford Ka before (ICE) and after (EV) conversion.
 
-``001_01f27f058d4b0ec3.txt``: the 6-DOF half car with two seats (shipped as ``seed001_ice``
-and ``seed001_ev``, Tables 4-5) at 60 km/h over four road cases (section 3.2.1): +0.075 m
+``001_01f27f058d4b0ec3.txt``: the 6-DOF half car with two seats (shipped as ``ford_ka_ice_half_car``
+and ``ford_ka_ev_half_car``, Tables 4-5) at 60 km/h over four road cases (section 3.2.1): +0.075 m
 and -0.075 m steps, two cosine dips (h 0.075 m, lambda 3 m) and a half-sine speed bump
 (0.1 m x 5 m); the rear wheel follows the front with the delay (a + b) / V, which the core
 realises by sampling the same road one wheelbase behind. Seat accelerations are weighted
@@ -50,7 +50,7 @@ CASES = {
 """Road case id -> road factory (``envs.roads``), obstacle starting at x = 0."""
 CASE_NAMES = {"step_up": "positive step +0.075 m", "step_down": "negative step -0.075 m",
               "cosine": "two cosine dips 0.075 m x 3 m", "speed_bump": "half-sine bump 0.1 m x 5 m"}
-VEHICLES = {"ice": "seed001_ice", "ev": "seed001_ev"}
+VEHICLES = {"ice": "ford_ka_ice_half_car", "ev": "ford_ka_ev_half_car"}
 SEATS = ("front", "rear")
 DAMPERS = {
     "sym": None,

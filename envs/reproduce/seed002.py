@@ -1,6 +1,6 @@
 """Seed 002 reproduction: PSD growth with the unsprung mass of an in-wheel-motor quarter car.
 
-``002_49bcd25fea6c202a.txt``: the Table 1 quarter car (shipped as ``seed002_in_wheel``,
+``002_49bcd25fea6c202a.txt``: the Table 1 quarter car (shipped as ``in_wheel_ev_quarter_car``,
 sprung 200 kg, unsprung 25 kg + 20 kg motor) on an ISO 8608 class B road at 30 m/s for
 30 s, with the unsprung mass m1 + m3 = 45, 50, 55, 60 kg (Figs 4-13). The paper reads off
 the body-acceleration PSD peak near 10 Hz (55 -> 84 m^2/s^3, +52.7 % from 45 to 60 kg) and
@@ -47,7 +47,7 @@ UNITS_NOTE = ("The paper's absolute levels cannot be physical PSDs for ISO B at 
 
 
 def _params(unsprung_mass: float):
-    vehicle = load_vehicle("seed002_in_wheel")
+    vehicle = load_vehicle("in_wheel_ev_quarter_car")
     return vehicle.replace(params=vehicle.params.replace(unsprung_mass=unsprung_mass))
 
 

@@ -66,7 +66,7 @@ QUICK = Settings(n_freq=300, n_roads=3, n_damping=4, n_alpha=3, dt=5e-3)
 
 def base_params() -> InWheelParams:
     """The shipped S400 vehicle (Tables 1-3, alpha = 48.94 mm, c4 = 2388 N s/m)."""
-    return load_vehicle("seed003_in_wheel_s400").params
+    return load_vehicle("carsim_class_a_in_wheel_s400").params
 
 
 def rigid_params(motor_mass: float, damping: float) -> InWheelParams:

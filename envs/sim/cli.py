@@ -1,8 +1,8 @@
-"""Simulate a vehicle (passive, actuator off) over a road and report ISO 2631 comfort and road holding.
+"""``suspension-gym simulate``: a passive vehicle over a road, ISO 2631 comfort and road holding.
 
 Examples::
 
-    suspension-gym simulate --vehicle seed001_ev --iso-class C --speed 16.7 --duration 20
+    suspension-gym simulate --vehicle ford_ka_ev_half_car --iso-class C --speed 16.7 --duration 20
     suspension-gym simulate --vehicle my_car.yaml --obstacle seed001_speed_bump@20 --speed 16.7 \\
         --effects '{"damper_asymmetry": {"rebound_damping": 2200, "compression_damping": 650}}' --out run/
 
@@ -23,8 +23,8 @@ MEMORY_SHARE = 0.8
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--vehicle", default="seed003_quarter_car",
-                        help="shipped vehicle name or YAML path (default: seed003_quarter_car)")
+    parser.add_argument("--vehicle", default="carsim_class_a_quarter_car",
+                        help="shipped vehicle name or YAML path (default: carsim_class_a_quarter_car)")
     parser.add_argument("--effects", default=None, help="JSON mapping of extra effects")
     parser.add_argument("--iso-class", default=None, help="ISO 8608 class A-H of a random road")
     parser.add_argument("--obstacle", action="append", default=[],

@@ -22,7 +22,7 @@ GD_C = 256e-6
 
 @pytest.fixture(scope="module")
 def sim() -> Simulator:
-    model = load_vehicle("seed003_quarter_car").build()
+    model = load_vehicle("carsim_class_a_quarter_car").build()
     return Simulator(model, 0.01, weightings={"a_w": ("body_acc", weighting_filter("Wk"))})
 
 

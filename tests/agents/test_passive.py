@@ -30,7 +30,7 @@ def test_seed003_section_3_2_optima():
 
 
 def test_optimiser_finds_a_minimum_of_the_frf_cost():
-    params = load_vehicle("seed003_quarter_car").params
+    params = load_vehicle("carsim_class_a_quarter_car").params
 
     def system_of(p):
         return build_model(p).state_space()
@@ -46,7 +46,7 @@ def test_optimiser_finds_a_minimum_of_the_frf_cost():
 
 
 def test_two_parameter_search_beats_damping_only():
-    params = load_vehicle("seed003_quarter_car").params
+    params = load_vehicle("carsim_class_a_quarter_car").params
 
     def system_of(p):
         return build_model(p).state_space()
@@ -60,7 +60,7 @@ def test_two_parameter_search_beats_damping_only():
 
 
 def test_field_names_of_each_model():
-    assert damping_fields(load_vehicle("seed001_ice").params) == ("front_damping", "rear_damping")
-    assert stiffness_fields(load_vehicle("seed003_quarter_car").params) == ("spring_stiffness",)
+    assert damping_fields(load_vehicle("ford_ka_ice_half_car").params) == ("front_damping", "rear_damping")
+    assert stiffness_fields(load_vehicle("carsim_class_a_quarter_car").params) == ("spring_stiffness",)
     with pytest.raises(ValueError):
-        optimise_passive(load_vehicle("seed003_quarter_car").params, lambda p: 0.0, target="x")
+        optimise_passive(load_vehicle("carsim_class_a_quarter_car").params, lambda p: 0.0, target="x")

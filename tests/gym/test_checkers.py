@@ -20,7 +20,7 @@ VARIANTS = [
     (HC, {"actuator": "semi_active", "preview": (1.0,), "full_state": True}),
     (QC, {"actuator": "lagged", "sensor_noise": {"body_acc": 0.05}, "sensor_delay": 0.02}),
     (QC, {"effects": {"bump_stop": {"clearance": 0.05, "stiffness": 1e5}, "tire_liftoff": {}}}),
-    (HC, {"domain_randomization": {"body_mass": (400.0, 500.0)}, "vehicle": "seed001_ice"}),
+    (HC, {"domain_randomization": {"body_mass": (400.0, 500.0)}, "vehicle": "ford_ka_ice_half_car"}),
 ]
 
 

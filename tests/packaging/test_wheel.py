@@ -20,8 +20,8 @@ from suspension_gym.envs.sim.run import simulate
 from suspension_gym.envs.roads import iso8608_road
 here = os.path.dirname(suspension_gym.__file__)
 assert "site-packages" in here, here
-assert {"seed001_ev", "seed003_quarter_car"} <= set(list_vehicles())
-model = load_vehicle("seed003_quarter_car").build()
+assert {"ford_ka_ev_half_car", "carsim_class_a_quarter_car"} <= set(list_vehicles())
+model = load_vehicle("carsim_class_a_quarter_car").build()
 road = iso8608_road("C", 120.0, np.random.default_rng(0))
 res = simulate(model, road, 20.0, 2.0, dt=1e-3)
 from suspension_gym.agents.catalog import shipped_agents  # no SB3 needed to list them
@@ -38,7 +38,7 @@ def test_wheel_installs_and_runs_without_the_checkout(tmp_path):
     wheel = next(dist.glob("suspension_gym-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
     assert "suspension_gym/envs/physics/network.py" in names
-    assert "suspension_gym/configs/vehicles/seed001_ev.yaml" in names
+    assert "suspension_gym/configs/vehicles/ford_ka_ev_half_car.yaml" in names
     assert any(n.startswith("suspension_gym/agents/models/") and n.endswith("/model.zip") for n in names)
     assert not any(n.startswith(("envs/", "agents/", "tests/")) for n in names), "bare top-level package"
     env_dir = tmp_path / "venv"

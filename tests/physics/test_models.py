@@ -26,7 +26,7 @@ def test_quarter_car_undamped_frequencies_match_closed_form():
 
 
 def test_quarter_car_static_frf_limits():
-    p = load_vehicle("seed003_quarter_car").params
+    p = load_vehicle("carsim_class_a_quarter_car").params
     frf = road_frf(quarter_car(p), np.array([1e-4]))
     # A very slow road lifts the whole car: no deflection, no dynamic load, tiny acceleration.
     assert abs(frf["susp_defl/road"][0]) < 1e-6
@@ -36,7 +36,7 @@ def test_quarter_car_static_frf_limits():
 
 def test_half_car_matrices_match_seed001_expressions():
     """K and C from the paper's K11..K66 / C11..C66 (seed 001, eqs 4-5), written out here."""
-    p = load_vehicle("seed001_ice").params
+    p = load_vehicle("ford_ka_ice_half_car").params
     a, b, c, d = p.cg_to_front_axle, p.cg_to_rear_axle, p.front_seat_offset, p.rear_seat_offset
     kfs, krs = p.front_spring_stiffness, p.rear_spring_stiffness
     kf, kr = p.front_seat_stiffness, p.rear_seat_stiffness
@@ -95,14 +95,14 @@ def _seed003_A(p):
 
 
 def test_in_wheel_model_eigenvalues_match_seed003_equations():
-    p = load_vehicle("seed003_in_wheel_s400").params
+    p = load_vehicle("carsim_class_a_in_wheel_s400").params
     ours = np.sort_complex(np.linalg.eigvals(in_wheel_quarter_car(p).state_space().A))
     paper = np.sort_complex(np.linalg.eigvals(_seed003_A(p)))
     np.testing.assert_allclose(ours, paper, rtol=1e-9, atol=1e-9)
 
 
 def test_rigid_mounts_reduce_exactly_to_quarter_car():
-    p = load_vehicle("seed003_in_wheel_s400").params
+    p = load_vehicle("carsim_class_a_in_wheel_s400").params
     rigid = p.replace(lower_mount=None, upper_mount=None)
     a = in_wheel_quarter_car(rigid).state_space()
     b = quarter_car(rigid.rigid_equivalent()).state_space()
@@ -112,7 +112,7 @@ def test_rigid_mounts_reduce_exactly_to_quarter_car():
 
 
 def test_stiff_mounts_converge_to_rigid_quarter_car():
-    p = load_vehicle("seed003_in_wheel_s400").params
+    p = load_vehicle("carsim_class_a_in_wheel_s400").params
     target = modal_analysis(quarter_car(p.rigid_equivalent().replace(damping=0.0))).undamped_frequencies
     errs = []
     for alpha in (1.0, 100.0, 1e4):
@@ -124,7 +124,7 @@ def test_stiff_mounts_converge_to_rigid_quarter_car():
 
 
 def test_seed003_rigid_wheel_hop_drops_with_motor_mass():
-    base = load_vehicle("seed003_in_wheel_s400").params
+    base = load_vehicle("carsim_class_a_in_wheel_s400").params
     base = base.replace(lower_mount=None, upper_mount=None, damping=0.0)
     f_u = []
     for m2 in (17.6, 23.0, 34.8, 40.0):
@@ -134,7 +134,7 @@ def test_seed003_rigid_wheel_hop_drops_with_motor_mass():
 
 
 def test_mount_viscoelasticity_moves_mass_out_of_unsprung_mass():
-    p = load_vehicle("seed002_in_wheel").params
+    p = load_vehicle("in_wheel_ev_quarter_car").params
     model = quarter_car(p, Effects(mount_viscoelasticity=MountViscoelasticity(mounted_mass=20.0)))
     assert model.coords == ("body", "wheel", "motor")
     assert model.mass.sum() == pytest.approx(p.sprung_mass + p.unsprung_mass)
@@ -144,17 +144,17 @@ def test_mount_viscoelasticity_moves_mass_out_of_unsprung_mass():
 
 
 def test_static_preloads_balance_gravity():
-    v = load_vehicle("seed001_ev")
+    v = load_vehicle("ford_ka_ev_half_car")
     model = v.build()
     assert model.static_tire_loads.sum() == pytest.approx(v.params.total_mass * 9.80665, rel=1e-12)
     # Moment balance about the CG: front load * a = rear load * b for the body-borne part.
-    qc = load_vehicle("seed003_quarter_car").build()
+    qc = load_vehicle("carsim_class_a_quarter_car").build()
     np.testing.assert_allclose(qc.preload, [-187.5 * 9.80665, -(187.5 + 36.35) * 9.80665])
 
 
 def test_rhs_with_effects_off_equals_state_space():
     rng = np.random.default_rng(1)
-    for name in ("seed001_ice", "seed003_in_wheel_s400", "seed002_in_wheel"):
+    for name in ("ford_ka_ice_half_car", "carsim_class_a_in_wheel_s400", "in_wheel_ev_quarter_car"):
         model = load_vehicle(name).with_effects({"actuator_lag": {"time_constant": 0.02}}).build()
         ss = model.state_space()
         x = rng.normal(size=(5, model.n_states))
@@ -167,7 +167,7 @@ def test_rhs_with_effects_off_equals_state_space():
 def test_frf_matches_simulated_sine_steady_state():
     from suspension_gym.envs.sim.run import simulate
 
-    model = load_vehicle("seed001_ice").build()
+    model = load_vehicle("ford_ka_ice_half_car").build()
     speed, wavelength = 10.0, 2.0
     f = speed / wavelength
     amp = 0.005

@@ -49,7 +49,7 @@ def test_derived_values_are_properties():
 
 
 def test_half_car_validation_names_field():
-    v = load_vehicle("seed001_ice")
+    v = load_vehicle("ford_ka_ice_half_car")
     assert isinstance(v.params, HalfCarParams)
     assert v.params.wheelbase == pytest.approx(2.42)
     with pytest.raises(ValueError, match="pitch_inertia"):
@@ -71,8 +71,8 @@ def test_effect_mapping_rejects_unknown_names_listing_valid_ones():
 
 def test_every_shipped_vehicle_loads_builds_and_cites_its_source():
     names = list_vehicles()
-    assert {"seed001_ice", "seed001_ev", "seed002_in_wheel", "seed003_quarter_car",
-            "seed003_in_wheel_s400"} <= set(names)
+    assert {"ford_ka_ice_half_car", "ford_ka_ev_half_car", "in_wheel_ev_quarter_car", "carsim_class_a_quarter_car",
+            "carsim_class_a_in_wheel_s400"} <= set(names)
     for name in names:
         v = load_vehicle(name)
         assert v.source, name
@@ -81,7 +81,7 @@ def test_every_shipped_vehicle_loads_builds_and_cites_its_source():
 
 def test_vehicle_yaml_round_trip_and_unknown_keys(tmp_path):
     stops = {"bump_stop": {"clearance": 0.06, "stiffness": 2e5}}
-    v = load_vehicle("seed003_in_wheel_s400").with_effects(stops)
+    v = load_vehicle("carsim_class_a_in_wheel_s400").with_effects(stops)
     path = v.save(tmp_path / "veh.yaml")
     back = load_vehicle(path)
     assert back.params == v.params and back.effects == v.effects

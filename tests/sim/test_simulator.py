@@ -71,7 +71,7 @@ def test_simulation_matches_solve_ivp(effects, tol):
 
 def test_exact_discretisation_equals_lsim_with_foh():
     # Without tyre damping the road-rate input is unused, so lsim's FOH is the same hold.
-    model = quarter_car(load_vehicle("seed002_in_wheel").params.replace(tire_damping=0.0))
+    model = quarter_car(load_vehicle("in_wheel_ev_quarter_car").params.replace(tire_damping=0.0))
     ss = model.state_space()
     t = np.arange(0, 1.0 + 1e-12, 2e-3)
     road = 0.01 * np.sin(2 * np.pi * 3 * t) * (t > 0.1)
@@ -102,7 +102,7 @@ def test_batch_rows_equal_single_runs_and_are_deterministic():
 
 
 def test_actuator_delay_lag_and_saturation():
-    base = load_vehicle("seed003_quarter_car")
+    base = load_vehicle("carsim_class_a_quarter_car")
     dt = 1e-3
     cmd = np.zeros((300, 1, 1))
     cmd[50:, 0, 0] = 500.0
@@ -125,7 +125,7 @@ def test_actuator_delay_lag_and_saturation():
 
 
 def test_starts_in_equilibrium_over_a_raised_road():
-    model = load_vehicle("seed001_ev").build()
+    model = load_vehicle("ford_ka_ev_half_car").build()
     res = simulate(model, lambda x: 0.05 + 0 * x, 10.0, duration=0.2, dt=1e-2)
     assert np.abs(res["seat_acc_rear"]).max() < 1e-9
     assert res["body_disp"][0, -1] == pytest.approx(0.05)

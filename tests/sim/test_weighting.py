@@ -11,8 +11,8 @@ from suspension_gym.envs.sim.run import simulate
 from suspension_gym.envs.sim.weighting import comfort_weightings, weighting_filter
 
 
-@pytest.mark.parametrize("vehicle,output", [("seed003_quarter_car", "body_acc"),
-                                            ("seed001_ev", "seat_acc_rear")])
+@pytest.mark.parametrize("vehicle,output", [("carsim_class_a_quarter_car", "body_acc"),
+                                            ("ford_ka_ev_half_car", "seat_acc_rear")])
 def test_simulated_rms_matches_frequency_domain_integral(vehicle, output):
     model = load_vehicle(vehicle).build()
     speed, duration = 20.0, 60.0
@@ -38,7 +38,7 @@ def test_weighting_filter_response_and_half_car_delay():
     h = weighting_filter("Wk").frequency_response(f)[:, 0, 0]
     np.testing.assert_allclose(np.abs(h), [0.482, 1.039, 0.7718], atol=6e-4)
     # At a frequency whose wavelength equals the wheelbase, both wheels move in phase.
-    model = load_vehicle("seed001_ice").build()
+    model = load_vehicle("ford_ka_ice_half_car").build()
     speed = 15.0
     f_inphase = speed / model.road_offsets[1] * -1
     frf = road_frf(model, np.array([f_inphase]), speed=speed, outputs=["pitch_acc"])
