@@ -381,6 +381,12 @@ def run(args: argparse.Namespace) -> int:
 
     from ..envs.io import write_json_atomic
 
+    if args.preview:  # bad horizons are usage errors before minutes of work
+        from .preview import preview_steps
+
+        dt = float(envtools.core_of(envtools.make_env(args.env, 1)).options.dt)
+        for T in args.preview:
+            preview_steps(T, dt)
     report = frontier_report(args.env)
     print(format_table(report))
     if args.preview:

@@ -127,3 +127,12 @@ def test_latency_compensation_recovers_the_ideal_preview():
     lqr = reward(LQRPolicy(), {})
     assert np.mean(compensated) == pytest.approx(np.mean(ideal), rel=0.02)
     assert np.mean(naive) < np.mean(lqr) < np.mean(compensated)
+
+
+def test_frontier_cli_rejects_a_horizon_off_the_step_grid():
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "suspension_gym.agents.cli", "frontier", "--preview", "0.015"]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2 and "multiple of dt" in out.stderr
