@@ -43,7 +43,7 @@ class FullStatePolicy(Policy):
         self._c_range = act["damping_range"]
         self.clip_count, self.act_count = 0, 0
         core = envtools.core_of(env)
-        system = core.asm.sim.system
+        system = core.task.system
         corners = core.asm.corners
         # Deflection rate of each strut as a row of the system's output matrix (no feedthrough).
         self._vrel_rows = np.stack([system.C[system.outputs.index(f"susp_vel{c}")] for c in corners])

@@ -78,7 +78,7 @@ def state_indices(env: Any) -> tuple[np.ndarray, np.ndarray]:
     """
     core = core_of(env)
     names = list(core.layout.obs_names)
-    states = core.asm.sim.system.states
+    states = core.task.system.states
     missing = [s for s in states if f"x_{s}" not in names]
     if missing:
         raise ValueError("this policy needs the environment's full state: make it with full_state=True")
