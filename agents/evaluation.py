@@ -93,6 +93,9 @@ def evaluate(env_id: str, policies: Sequence[Policy], suite: Suite,
             full = envtools.merge_kwargs(pinned, p.env_kwargs, scenario_kwargs(suite, sc), {"reward": refs})
             res = rollout(env_id, p, seeds, full, record=record, merge_policy=False)
             m = _metrics(res)
+            own = getattr(p, "clip_share", None)  # commands the policy clipped itself (env cannot see)
+            if own is not None:
+                m["own_clipped_share"] = np.full(len(seeds), float(own))
             summary[p.name][sc.name] = {k: mean_ci(v) for k, v in m.items()}
             per_seed[p.name][sc.name] = {k: np.asarray(v, dtype=float).tolist() for k, v in m.items()}
             if record:

@@ -78,13 +78,19 @@ def absolute_table(results: Mapping[str, Any], metrics: Sequence[str] = TABLE_ME
     scenarios = _scenarios(results, kind)
     if not scenarios:
         return ""
+    own = any("own_clipped_share" in summary[p][s] for p in policies for s in scenarios)
     cols = [f"{METRICS[m][0]} [{METRICS[m][1]}]" for m in metrics] + ["episodes ended early"]
+    cols += ["force commands the policy clipped"] if own else []
     which = f"{kind} " if kind else ""
     lines = [f"Mean over {len(scenarios)} {which}scenarios (absolute values)", "",
              "| policy | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
     for p in policies:
         cells = [_fmt(float(np.mean([summary[p][s][m]["mean"] for s in scenarios]))) for m in metrics]
         cells.append(f"{100 * _ended(summary, p, scenarios):.0f} %")
+        if own:
+            vals = [summary[p][s]["own_clipped_share"]["mean"] for s in scenarios
+                    if "own_clipped_share" in summary[p][s]]
+            cells.append(f"{100 * np.mean(vals):.1f} %" if vals else "-")
         lines.append(f"| {p} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

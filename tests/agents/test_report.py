@@ -38,3 +38,34 @@ def test_no_note_without_early_ends():
     res["summary"]["lqr"]["bump"]["terminated"] = _stat(0.0)
     assert "ended early" not in overview_table(res)
     assert "ended early" not in overview_table(res, kind="random")
+
+
+def test_own_clipping_column_when_a_policy_reports_it():
+    res = _results()
+    for sc in ("random", "bump"):
+        res["summary"]["lqr"][sc]["own_clipped_share"] = _stat(0.1 if sc == "bump" else 0.0)
+    ab = absolute_table(res)
+    assert "force commands the policy clipped" in ab
+    assert ab.splitlines()[-1].endswith("| 5.0 % |") and ab.splitlines()[-2].endswith("| - |")
+
+
+def test_clipping_baselines_count_their_own_clipped_commands():
+    import numpy as np
+
+    from suspension_gym.agents import envtools
+    from suspension_gym.agents.baselines import LQRPolicy
+
+    env = envtools.make_env("suspension_gym/QuarterCar-v0", 4, full_state=True)
+    obs, _ = env.reset(seed=0)
+    pol = LQRPolicy()
+    pol.reset(env)
+    assert pol.clip_share is None  # nothing acted yet
+    rng = np.random.default_rng(0)
+    batches = [obs * s for s in (1.0, 30.0, 300.0)] + [obs + rng.normal(0, 0.05, obs.shape) for _ in range(3)]
+    expect = 0
+    for o in batches:
+        a = pol.act(o.astype(np.float32))
+        expect += int(np.count_nonzero(np.abs(pol.force(o.astype(np.float32))) > 1500.0))
+        assert np.all(np.abs(a) <= 1.0)
+    assert expect > 0 and pol.clip_count == expect and pol.act_count == 4 * len(batches)
+    assert pol.clip_share == expect / (4 * len(batches))
