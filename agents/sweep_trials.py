@@ -132,7 +132,7 @@ def _diagnose_benchmark(s: dict[str, Any], out: Path, label: str) -> dict[str, A
         cands = tuple(c.strip() for c in cands.split(",") if c.strip())
     settings = {"cases": int(s.get("cases", 26)), "seed": int(s.get("seed", 0)),
                 "duration": float(s.get("duration", 40.0)), "rate": float(s.get("rate", 200.0)),
-                "vehicle": s.get("vehicle", "seed003_quarter_car")}
+                "vehicle": s.get("vehicle", "carsim_class_a_quarter_car")}
     results, summary = run_benchmark(settings["cases"], settings["seed"], load_vehicle(settings["vehicle"]),
                                      duration=settings["duration"], dt=1.0 / settings["rate"],
                                      progress=False, candidates=tuple(cands) if cands else None)
