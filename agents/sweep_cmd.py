@@ -11,8 +11,9 @@ OUT/summary.json and OUT/plots/ aggregate the metrics over the replicates (seeds
 setting, mean and 95 % interval, and are rewritten as trials finish.
 
 A local Ray instance is started by default (--num-cpus to size it); --address joins a
-running cluster (e.g. --address auto on a node of it). On a cluster, OUT must be on storage
-every node sees and suspension-gym[scale] must be installed on every node.
+running cluster (e.g. --address auto on a node of it). On a cluster, OUT and the files the
+sweep names (suites, hyperparameter files, run directories) must be on storage every node sees
+at the same path, and suspension-gym[scale] must be installed on every node.
 """
 
 from __future__ import annotations
