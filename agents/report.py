@@ -110,8 +110,11 @@ def overview_table(results: Mapping[str, Any], reference: str = "passive",
     in every column; metrics the reference does not have (the passive car's actuator force
     is 0) are left out. Where a policy ended episodes early a note says so: an episode that
     reaches the travel limit is charged ``termination_penalty`` for every remaining step, so
-    its cost is several times the passive car's (the LQR, optimal for the linear problem but
-    blind to the travel limit, gets its "+282 %" on the obstacle scenarios that way).
+    its cost is several times the passive car's. The LQR, optimal for the linear problem but
+    blind to the travel limit, gets its "+282 %" on the standard suite that way: it reaches the
+    80 mm limit on the step up, the step down and the speed bump (+305 %, +295 %, +4199 %: the
+    passive car's whole episode over the bump on class A costs 80, the LQR's 3421) and the mean
+    of the 16 per-scenario ratios is dominated by them; on the random roads it is -21 %.
 
     With ``bound`` present, adds the share of its total reward gain over ``reference`` that
     each policy achieves (:func:`recovered`), on the stationary random roads only: there the
@@ -150,10 +153,15 @@ def overview_table(results: Mapping[str, Any], reference: str = "passive",
     ended = {p: _ended(summary, p, scenarios) for p in policies}
     ended = {p: e for p, e in ended.items() if e > 0}
     if ended and "reward" in metrics:
-        lines += ["", "Episodes ended early at a travel limit: " + ", ".join(
-            f"{p} {100 * e:.0f} %" for p, e in ended.items()) + ". Each is charged the termination "
-            "penalty for every remaining step, so its cost change is hundreds of per cent: the "
-            "cost column then measures how often and how early a policy hits the limit, not its ride."]
+        def where(p: str) -> str:
+            hit = [s for s in scenarios if summary[p][s].get("terminated", {}).get("mean", 0.0) > 0]
+            return ", ".join(hit[:4]) + (", ..." if len(hit) > 4 else "")
+        lines += ["", "Episodes ended early at a travel limit: " + "; ".join(
+            f"{p} {100 * e:.0f} % ({where(p)})" for p, e in ended.items()) + ". Such an episode is "
+            "charged the termination penalty for every remaining step, which can multiply its cost; "
+            "the cost column is a mean of per-scenario ratios, so one such scenario where the "
+            "reference costs little (a speed bump on a smooth road) can make it hundreds of per cent: "
+            "it then says how often and how early a policy hits the limit, not how it rides."]
     return "\n".join(lines)
 
 
