@@ -50,6 +50,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--candidates", default=None, metavar="A,B,...",
                         help="try only these candidates (catalogue: also hide only these; default all)")
     parser.add_argument("--keep-logs", action="store_true", help="keep the synthetic logs under DIR/cases/")
+    parser.add_argument("--control-check", action="store_true",
+                        help="independent: design the env's LQR on the nominal and on the augmented "
+                             "model and report predicted vs true closed-loop a_w and tyre load in each "
+                             "quarter-car truth (also for resumed cases)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -111,7 +115,8 @@ def run_independent(args: argparse.Namespace) -> int:
                          log_rate=args.rate, workers=args.workers, candidates=cands,
                          keep_logs=out / "cases" if args.keep_logs else None, done=done,
                          progress=not args.no_progress,
-                         on_case=lambda rs: write_family(rs, summarize(rs), out, settings))
+                         on_case=lambda rs: write_family(rs, summarize(rs), out, settings),
+                         control=args.control_check)
     summary = summarize(results)
     paths = write_family(results, summary, out, settings)
     print(format_confusion(results))

@@ -15,7 +15,10 @@ expected catalogue answer:
   time, is met within :data:`ZERO_TOLERANCE` absolute);
 * **gap**: holdout gap shrink >= :data:`SHRINK_TARGET`, or gap after <= :data:`FLOOR_MARGIN`
   x the true noise floor (the chain's added noise over the measured RMS, per channel, RMS-combined);
-* seconds per diagnosis.
+* seconds per diagnosis;
+* optionally (``control=True``, quarter cars) the control check of :mod:`.control_check`: the
+  env's LQR designed on the nominal and on the augmented model, predicted vs true closed-loop
+  a_w and tyre load in the truth car (``result["control"]``).
 
 Cases run serially or in a :class:`concurrent.futures.ProcessPoolExecutor`; each case draws
 from its own seed, so the results do not depend on ``workers``. Finished cases are passed to
@@ -141,8 +144,12 @@ def run_case(
     work: str,
     candidates: tuple[str, ...] | None = None,
     keep: bool = False,
+    control: bool = False,
 ) -> dict[str, Any]:
-    """Generate, diagnose and score case ``index`` of :data:`CASE_PLAN` for ``seed``."""
+    """Generate, diagnose and score case ``index`` of :data:`CASE_PLAN` for ``seed``.
+
+    ``control``: add the control check (:func:`control_entry`) under ``"control"``.
+    """
     from .diagnose import DiagnosisSettings, diagnose_files
     from .report import build_report
 
@@ -174,7 +181,7 @@ def run_case(
     before, after = report["gap_before"]["overall"], report["gap_after"]["overall"]
     shrink = (before - after) / before if before else 0.0
     params = parameter_scores(expected, law, selected) if correct and not unexplained else {}
-    return {
+    result = {
         "seed": seed,
         "case": index,
         "name": spec.name,
@@ -202,6 +209,23 @@ def run_case(
         "seconds": seconds,
         "generation_seconds": t_gen,
     }
+    if control:
+        result["control"] = control_entry(truth["truth"], nominal, diag.variant)
+    return result
+
+
+def control_entry(truth, nominal: Vehicle, variant) -> dict[str, Any] | None:
+    """:func:`.control_check.control_check` of one case; ``None`` for a half car (not yet
+    supported), ``{"error": ...}`` when the check cannot run on the case."""
+    from .control_check import control_check
+    from .truth_family import QuarterTruth
+
+    if not isinstance(truth, QuarterTruth):
+        return None
+    try:
+        return control_check(truth, nominal, variant)
+    except ValueError as exc:
+        return {"error": str(exc)}
 
 
 def run_family(
@@ -216,8 +240,13 @@ def run_family(
     done: list[dict] | None = None,
     progress: bool = True,
     on_case: Callable[[list[dict]], None] | None = None,
+    control: bool = False,
 ) -> list[dict]:
-    """Run every (seed, case) not already in ``done``; returns all results, sorted by seed and case."""
+    """Run every (seed, case) not already in ``done``; returns all results, sorted by seed and case.
+
+    ``control``: every case gets the control check (:func:`control_entry`); a case of ``done``
+    without one gets it from its regenerated truth and its ``selected_parameters``.
+    """
     from tqdm.auto import tqdm
 
     results = list(done or [])
@@ -231,7 +260,17 @@ def run_family(
         work=str(work),
         candidates=candidates,
         keep=keep_logs is not None,
+        control=control,
     )
+    if control:
+        from .control_check import check_result
+
+        for r in results:
+            if "control" not in r and r["model"] == "quarter":
+                try:
+                    r["control"] = check_result(r, nominals["quarter"], duration, log_rate)
+                except ValueError as exc:
+                    r["control"] = {"error": str(exc)}
     bar = tqdm(total=len(todo), desc="diagnose-benchmark", unit="case", disable=not progress)
 
     def add(result: dict) -> None:

@@ -256,7 +256,8 @@ def generate_case(
     log_rate: float,
     rate: float | None = None,
 ) -> dict[str, Any]:
-    """Write ``fit.csv`` and ``holdout.csv`` of one case; returns the truth record (expected answer...).
+    """Write ``fit.csv`` and ``holdout.csv`` of one case; returns the truth record (expected answer,
+    the truth car itself under ``truth``...).
 
     ``rate``: internal rate [Hz] (default :func:`truth_rate` of the case's truth).
     """
@@ -328,6 +329,7 @@ def generate_case(
         "unexplained": parts.unexplained,
         "paths": paths,
         "ingredients": list(spec.ingredients),
+        "truth": truth,
     }
     return record
 

@@ -96,6 +96,11 @@ def markdown(results: list[dict], summary: dict[str, Any]) -> str:
         "",
         *case_table(results),
     ]
+    if any(r.get("control") for r in results):
+        from .control_check import control_summary, control_table
+
+        title = "## Control prediction (LQR designed on the nominal / augmented model, in the truth car)"
+        lines += ["", title, "", control_summary(results), "", *control_table(results)]
     return "\n".join(lines) + "\n"
 
 

@@ -107,12 +107,14 @@ def _check_start(road: np.ndarray) -> None:
         raise ValueError("the truth starts at rest in equilibrium: the road must start at 0 m")
 
 
-def _rk4(rhs, y0: list[float], n: int, h: float, every: int) -> None:
+def _rk4(rhs, y0: list[float], n: int, h: float, every: int, on_sample=None) -> None:
     """Classical RK4; ``rhs(y, t, j, record, side)`` (``j``: half-step index of ``t``).
 
     A command step at a log sample falls on a step boundary: the first stage sees the new
     command (``side=+eps``), the last the old one (``-eps``). Outputs are recorded at every
     step; at log samples (every ``every`` steps) with the old command, the log convention.
+    ``on_sample(k, y)``, if given, runs at log sample ``k`` after its outputs are recorded and
+    before the new command acts (closed loop: it issues command ``k``).
     """
     y = list(y0)
     eps = 1e-6 * h
@@ -120,6 +122,8 @@ def _rk4(rhs, y0: list[float], n: int, h: float, every: int) -> None:
         t = i * h
         if i % every == 0:
             rhs(y, t, 2 * i, record=i, side=-eps)
+            if on_sample is not None:
+                on_sample(i // every, y)
             k1 = rhs(y, t, 2 * i, side=eps)
         else:
             k1 = rhs(y, t, 2 * i, record=i, side=eps)
@@ -138,13 +142,28 @@ def _actuator_state(act: SecondOrderActuator) -> int:
 
 
 def simulate_quarter(
-    car: QuarterTruth, road_half: np.ndarray, command: np.ndarray, log_dt: float, rate: float = INTERNAL_RATE
+    car: QuarterTruth,
+    road_half: np.ndarray,
+    command: np.ndarray | None,
+    log_dt: float,
+    rate: float = INTERNAL_RATE,
+    controller=None,
 ) -> dict[str, np.ndarray]:
     """Integrate the quarter car; ``road_half`` is the road [m] at every half internal step.
 
     ``road_half`` has ``2 N + 1`` samples for ``N`` internal steps of ``1/rate`` [s];
     ``command`` [N] is at the log rate (``log_dt`` [s]), held. Starts at rest in static
     equilibrium, so the road must start at 0.
+
+    Closed loop: with a ``controller`` the commands come from it (``command`` is ignored).
+    It carries ``n_filter`` states of its own, integrated here with the car and driven by the
+    body acceleration [m/s^2] (``filter_rates(z, body_acc) -> list``: a measuring filter such
+    as a comfort weighting), and at every log sample ``k`` it is called as
+    ``controller.command(k, signals, z) -> float`` [N], ``signals`` the truth's physical states
+    at that instant (``body_disp``, ``wheel_disp`` [m], ``body_vel``, ``wheel_vel`` [m/s],
+    ``actuator_force`` [N], ``body_acc`` [m/s^2], ``road`` [m] under the tyre) and ``z`` its
+    filter states. The command then passes through the corner's actuator law. The issued
+    commands are returned as ``command``.
     """
     h = 1.0 / rate
     _check_start(road_half)
@@ -171,9 +190,11 @@ def simulate_quarter(
     ia = 4
     im = ia + (2 if app else 0)
     ix = im + ((2 + nb) if mount is not None else 0)
-    nstate = ix + _actuator_state(act)
+    iz = ix + _actuator_state(act)
+    nf = controller.n_filter if controller is not None else 0
+    nstate = iz + nf
     out = np.zeros((n + 1, 9))
-    command = np.asarray(command, dtype=float).tolist()
+    command = [] if controller is not None else np.asarray(command, dtype=float).tolist()
 
     def rhs(y, t, j, record=None, side=0.0):
         zs, zw, vs, vw = y[0], y[1], y[2], y[3]
@@ -203,11 +224,31 @@ def simulate_quarter(
         der[2], der[3] = a_s, a_w
         if dynamic:
             der += [fd, act.acceleration(fa, fd, uc)]
+        if nf:
+            der += controller.filter_rates(y[iz:], a_s)
         if record is not None:
             out[record] = (a_s, a_w, d, v, zs, zw, load, load + tyre.static_load, fa)
         return der
 
-    _rk4(rhs, [0.0] * nstate, n, h, _steps_per_sample(rate, log_dt))
+    every = _steps_per_sample(rate, log_dt)
+    on_sample = None
+    if controller is not None:
+
+        def on_sample(k, y):
+            i = k * every
+            row = out[i]
+            signals = {
+                "body_disp": y[0],
+                "wheel_disp": y[1],
+                "body_vel": y[2],
+                "wheel_vel": y[3],
+                "actuator_force": float(row[8]),
+                "body_acc": float(row[0]),
+                "road": road[2 * i],
+            }
+            command.append(float(controller.command(k, signals, y[iz:])))
+
+    _rk4(rhs, [0.0] * nstate, n, h, every, on_sample)
     names = (
         "body_acc",
         "wheel_acc",
@@ -219,7 +260,10 @@ def simulate_quarter(
         "tire_total",
         "actuator_force",
     )
-    return {k: out[:, i] for i, k in enumerate(names)}
+    signals = {k: out[:, i] for i, k in enumerate(names)}
+    if controller is not None:
+        signals["command"] = np.asarray(command)
+    return signals
 
 
 def simulate_half(

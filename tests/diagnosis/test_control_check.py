@@ -1,0 +1,88 @@
+"""Control check: the truth's closed loop against the project's simulator, and the prediction table."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from suspension_gym.envs.config import load_vehicle
+from suspension_gym.envs.diagnosis import control_check as cc
+from suspension_gym.envs.diagnosis.family_cases import build_truth
+from suspension_gym.envs.diagnosis.truth_cases import Parts
+from suspension_gym.envs.diagnosis.variant import Variant
+
+
+@pytest.fixture(scope="module")
+def nominal():
+    return load_vehicle("carsim_class_a_quarter_car")
+
+
+@pytest.fixture(scope="module")
+def road():
+    return cc.held_out_road(5.0)
+
+
+@pytest.fixture(scope="module")
+def lqr(nominal):
+    return cc.design(nominal)
+
+
+def _truth(nominal, gain=1.0):
+    parts = Parts()
+    parts.actuator = (math.inf, 1.0, 0.0, gain)
+    return build_truth(parts, nominal)
+
+
+def test_truth_closed_loop_matches_the_project_simulator(nominal, road, lqr):
+    # Two independent integrators (the truth's RK4 with its own laws and its own copy of the Wk
+    # filter; the project's exact discretisation) closing the same LQR on the same road.
+    pred = cc.predict(lqr, nominal, road)
+    true = cc.truth_run(lqr, _truth(nominal), road)
+    assert pred["stable"] and true["stable"]
+    assert abs(pred["a_w"] / true["a_w"] - 1) < 1e-3
+    assert abs(pred["tyre_load"] / true["tyre_load"] - 1) < 1e-3
+    # ... and the comparison sees a 20 % weaker actuator in the truth.
+    weak = cc.truth_run(lqr, _truth(nominal, 0.8), road)
+    assert abs(pred["a_w"] / weak["a_w"] - 1) > 0.01
+
+
+def test_prediction_table_end_to_end(nominal, road):
+    truth = _truth(nominal, 0.3)  # a rescaled command: the diagnosis found the gain
+    out = cc.control_check(truth, nominal, Variant(nominal, gain=0.3), road)
+    for label in ("nominal", "augmented"):
+        assert set(out[label]) == {"predicted", "true", "error"}
+        assert set(out[label]["error"]) == set(cc.METRICS)
+    # The augmented model is the truth's own: only the integrators differ.
+    assert max(abs(e) for e in out["augmented"]["error"].values()) < 2e-3
+    assert out["nominal_misses"] and out["augmented_within"] and out["verdict"] == "yes"
+    case = {"seed": 0, "name": "act_rescaled", "selected": ["actuator_gain"], "control": out}
+    rows = cc.control_table([case])
+    assert len(rows) == 3 and "act_rescaled" in rows[2] and rows[2].endswith("| yes |")
+    assert "1/1" in cc.control_summary([{"control": out}])
+
+
+def test_unstable_in_both_counts_as_predicted():
+    unstable = dict(cc.UNSTABLE)
+    assert cc._error(unstable, unstable, "a_w") == 0.0
+    assert cc._error({"a_w": 1.0}, unstable, "a_w") is None
+    assert cc.judge({"a_w": 0.2, "tyre_load": 0.0}, {"a_w": 0.0, "tyre_load": 0.01})["verdict"] == "yes"
+    verdict = cc.judge({"a_w": 0.01, "tyre_load": 0.0}, {"a_w": None, "tyre_load": 0.0})["verdict"]
+    assert verdict == "no (nominal within)"
+
+
+def test_variant_from_selected_rebuilds_the_augmented_model(nominal):
+    v = cc.variant_from_selected(nominal, {
+        "actuator_gain": {"gain": -0.8},
+        "actuator_lag": {"time_constant": 0.01, "delay": 0.005},
+        "sprung_mass_error": {"sprung_mass": 200.0},
+        "damper_asymmetry": {"rebound_damping": 3000.0, "compression_damping": 1500.0},
+        "sensor_gain.body_acc": {"gain": 1.1},
+    })
+    assert v.gain == -0.8 and v.delay == pytest.approx(0.005) and v.sensors == ()
+    assert v.vehicle.params.sprung_mass == pytest.approx(200.0)
+    assert v.vehicle.effects.actuator_lag.time_constant == pytest.approx(0.01)
+    assert v.vehicle.effects.damper_asymmetry.rebound_damping == pytest.approx(3000.0)
+    assert v.augmented_vehicle().effects.actuator_lag.delay == pytest.approx(0.005)
+    with pytest.raises(ValueError, match="unknown selected effect"):
+        cc.variant_from_selected(nominal, {"warp_drive": {}})
