@@ -68,21 +68,6 @@ STIFF_MARGIN = 1.5
 """A local fit sizes its RK4 step for parameters this much stiffer than its start."""
 CONFLICTS = {frozenset(("damper_asymmetry", "damping_error"))}
 """Pairs that cannot be told apart: an asymmetric damper replaces the linear damping."""
-PARAMETER_TOLERANCE = 0.05
-"""Relative change of a nominal parameter (or an actuator gain) below which it is "nominal
-within tolerance": manufacturers' data and a measurement chain are not better than that."""
-SENSOR_GAIN_TOLERANCE = 0.03
-"""Relative sensor-gain change below which a sensor is "nominal within tolerance"."""
-SENSOR_OFFSET_TOLERANCE = 0.05
-"""Sensor offset below this fraction of the channel's RMS is "nominal within tolerance"."""
-ASYMMETRY_TOLERANCE = 0.15
-"""Rebound/compression damping ratio within this of 1 is a symmetric damper."""
-FRICTION_TOLERANCE = 0.005
-"""Friction below this fraction of the static tyre load is negligible."""
-LAG_TOLERANCE = 5e-4
-"""Lag time constant and dead time both below this are no actuator dynamics [s]."""
-
-
 def is_sensor(name: str) -> bool:
     """Whether ``name`` is a per-channel sensor candidate."""
     return name.split(".", 1)[0] in SENSOR_KINDS
@@ -233,58 +218,11 @@ class Candidate:
         """Why ``values`` are a practical no-change (``None`` when they are a real effect).
 
         ``intervals``: 95 % confidence intervals of the parameters; a change whose interval
-        contains the no-change value is not established either.
+        contains the no-change value is not established either (rules: :mod:`.relevance`).
         """
-        iv = intervals or {}
+        from .relevance import irrelevance
 
-        def contains(name: str, value: float) -> bool:
-            lo, hi = iv.get(name, (np.nan, np.nan))
-            return bool(lo <= value <= hi)
-
-        if self.kind in ("parameter", "gain") or self.name.startswith("sensor_gain"):
-            s = self.specs[0]
-            ref = _nominal_value(nominal, self.fields[0]) if self.kind == "parameter" else 1.0
-            tol = SENSOR_GAIN_TOLERANCE if self.kind == "sensor" else PARAMETER_TOLERANCE
-            change = values[s.name] / ref - 1.0
-            if abs(change) < tol:
-                return f"nominal within tolerance ({100 * change:+.1f} %, tolerance {100 * tol:.0f} %)"
-            if contains(s.name, ref):
-                return f"nominal within uncertainty ({100 * change:+.1f} %, interval contains nominal)"
-            return None
-        if self.name.startswith("sensor_offset"):
-            b = values["offset"]
-            if abs(b) < SENSOR_OFFSET_TOLERANCE * self.scale:
-                return f"offset {b:.3g} below {100 * SENSOR_OFFSET_TOLERANCE:.0f} % of the channel RMS"
-            if contains("offset", 0.0):
-                return "offset interval contains 0"
-            return None
-        if self.name == "damper_asymmetry":
-            ratio = values["rebound_damping"] / values["compression_damping"]
-            if abs(ratio - 1.0) < ASYMMETRY_TOLERANCE:
-                return f"rebound/compression ratio {ratio:.3g}: a symmetric damper (a damping change)"
-            return None
-        if self.name == "coulomb_friction":
-            f = values["friction_force"]
-            if f < FRICTION_TOLERANCE * self.scale:
-                return f"friction {f:.3g} N below {100 * FRICTION_TOLERANCE:.1f} % of the static load"
-            return None
-        if self.name in ("bump_stop", "rebound_stop"):
-            if values["clearance"] >= self.scale:
-                return f"clearance {values['clearance']:.3g} m beyond the largest deflection on that side"
-            return None
-        if self.kind == "chain":
-            rep = self.report(values, nominal)
-            # The filter's own group delay counts: 4th-order Butterworth, 2.61 / (2 pi fc).
-            lag = rep["delay"] + 2.6131 / (2 * math.pi * rep["cutoff"])
-            if lag < LAG_TOLERANCE:
-                return "measurement-chain delay below 0.5 ms"
-            return None
-        if self.name == "actuator_lag":
-            rep = self.report(values, nominal)
-            if rep["time_constant"] < LAG_TOLERANCE and rep["delay"] < LAG_TOLERANCE:
-                return "lag time constant and dead time both below 0.5 ms"
-            return None
-        return None
+        return irrelevance(self, values, nominal, intervals)
 
 
 def _stops(vehicle: Vehicle, name: str, values: dict[str, float]) -> dict[str, float]:
