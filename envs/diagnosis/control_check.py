@@ -246,12 +246,15 @@ def control_check(truth: QuarterTruth, nominal: Vehicle, variant: Variant | None
     variant = variant or Variant(nominal)
     augmented = variant.augmented_vehicle()
     a = design(nominal)
-    b = design(augmented, variant.gain, reference=a, name="augmented")
+    runs = [("nominal", a, nominal)]
+    if variant.key != Variant(nominal).key:  # else (nothing selected) the augmented row is the nominal one
+        runs.append(("augmented", design(augmented, variant.gain, reference=a, name="augmented"), augmented))
     out: dict[str, Any] = {}
-    for label, ctrl, model in (("nominal", a, nominal), ("augmented", b, augmented)):
+    for label, ctrl, model in runs:
         pred, true = predict(ctrl, model, road), truth_run(ctrl, truth, road)
         out[label] = {"predicted": pred, "true": true,
                       "error": {m: _error(pred, true, m) for m in METRICS}}
+    out.setdefault("augmented", out["nominal"])
     out |= judge(out["nominal"]["error"], out["augmented"]["error"])
     return out
 
