@@ -53,7 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--control-check", action="store_true",
                         help="independent: design the env's LQR on the nominal and on the augmented "
                              "model and report predicted vs true closed-loop a_w and tyre load in each "
-                             "quarter-car truth (also for resumed cases)")
+                             "truth car (also for resumed cases)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 

@@ -25,7 +25,10 @@ Costs on one held-out road (:func:`held_out_road`: ISO 8608 class C at 20 m/s, 3
 over the tyre patch like the family's logs), the first :data:`SKIP` seconds dropped, sampled at
 the control steps: RMS of ``body_acc_w`` (Wk-weighted body acceleration [m/s^2]) and RMS of the
 dynamic tyre-load ratio [-]. A closed loop whose deflection passes :data:`DIVERGED_TRAVEL` is
-reported unstable (costs ``None``).
+reported unstable (costs ``None``); so is a truth car with a displacement beyond it.
+
+Half cars (``HalfCar-v0``, comfort on both seats, two tyres) run the same way: costs are the
+RMS over both seats and both tyres (the env's mean of squares).
 
 The LQR lives in the agents layer; it is imported inside :func:`design` only.
 """
@@ -44,10 +47,11 @@ from ..comfort.metrics import rms
 from ..config import Vehicle
 from .family_inputs import Inputs
 from .replay import linear_part
-from .truth_family import HalfTruth, QuarterTruth, simulate_quarter, truth_rate
+from .truth_family import HalfTruth, QuarterTruth, simulate_half, simulate_quarter, truth_rate
 from .variant import Variant
 
-ENV_ID = "suspension_gym/QuarterCar-v0"
+ENV_IDS = {"quarter_car": "suspension_gym/QuarterCar-v0", "half_car": "suspension_gym/HalfCar-v0"}
+"""The env whose ``lqr`` baseline is designed, per model."""
 ROAD = ("C", 20.0)
 """ISO 8608 class and speed [m/s] of the held-out road (also the LQR's design road)."""
 DURATION = 30.0
@@ -64,21 +68,33 @@ METRICS = ("a_w", "tyre_load")
 TRUTH_SIGNALS = {"body": "body_disp", "wheel": "wheel_disp", "body_rate": "body_vel",
                  "wheel_rate": "wheel_vel", "actuator_force": "actuator_force"}
 """Model state -> truth signal of :func:`.truth_family.simulate_quarter`'s closed loop."""
+HALF_TRUTH_SIGNALS = {
+    "body": "body_disp", "pitch": "pitch", "body_rate": "body_vel", "pitch_rate": "pitch_rate",
+    **{f"{m}_{e}{r}": f"{m}_{'vel' if r else 'disp'}_{e}"
+       for m in ("wheel", "seat") for e in ("front", "rear") for r in ("", "_rate")},
+    **{f"actuator_force_{e}": f"actuator_force_{e}" for e in ("front", "rear")},
+}
+"""Model state -> truth signal of :func:`.truth_family.simulate_half`'s closed loop."""
 
 
 class Diverged(RuntimeError):
     """The closed loop left the physical range (:data:`DIVERGED_TRAVEL`)."""
 
 
-def held_out_road(duration: float = DURATION, seed: int = CONTROL_ROAD_SEED) -> Inputs:
-    """The held-out road: ISO class :data:`ROAD` at its speed, ``duration`` [s], no obstacles."""
+def held_out_road(duration: float = DURATION, seed: int = CONTROL_ROAD_SEED,
+                  wheelbase: float = 0.0) -> Inputs:
+    """The held-out road: ISO class :data:`ROAD` at its speed, ``duration`` [s], no obstacles.
+
+    ``wheelbase`` [m] > 0: a half car's two tyres on it (the rear one follows the front one).
+    """
     from ..roads import iso8608_road
 
     speed = ROAD[1]
-    length = speed * duration + 10.0
+    length = speed * duration + wheelbase + 10.0
     road = iso8608_road(ROAD[0], length, np.random.default_rng(seed), dx=0.05)
     steps = round(duration / 0.01)
-    return Inputs(road, np.zeros(steps + 1), speed, duration)
+    command = np.zeros((steps + 1, 2)) if wheelbase > 0 else np.zeros(steps + 1)
+    return Inputs(road, command, speed, duration, wheelbase)
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +103,8 @@ class Controller:
 
     name: str
     K: np.ndarray
-    """(1, n_states + 1): model states (vehicle, then Wk filter), then the road under the tyre [m]."""
+    """(n_act, n_states + n_road): model states (vehicle, then Wk filters), then the road under
+    each tyre [m]."""
     states: tuple[str, ...]
     gain: float
     """Fitted actuator gain the command is divided by (1 for the nominal design)."""
@@ -95,14 +112,18 @@ class Controller:
     """The env's :class:`~suspension_gym.envs.gym.config.EnvOptions` (dt, weighting)."""
     comfort_ref: float
     road_holding_ref: float
+    comfort: tuple[str, ...] = ("body_acc_w",)
+    """Weighted comfort outputs (``body_acc_w``; the half car: both seats)."""
+    corners: tuple[str, ...] = ("",)
+    """Output suffix of each tyre."""
 
     @property
     def dt(self) -> float:
         return float(self.options.dt)
 
-    def force(self, x: np.ndarray, road: float) -> float:
-        """Intended force [N] at model states ``x`` and road elevation ``road`` [m]."""
-        return float(-(self.K[0, :-1] @ x + self.K[0, -1] * road))
+    def force(self, x: np.ndarray, road) -> np.ndarray:
+        """Intended forces [N] (n_act,) at model states ``x`` and road elevations ``road`` [m]."""
+        return -(self.K @ np.concatenate([x, np.atleast_1d(road)]))
 
 
 def design(vehicle: Vehicle, gain: float = 1.0, reference: Controller | None = None,
@@ -115,25 +136,32 @@ def design(vehicle: Vehicle, gain: float = 1.0, reference: Controller | None = N
 
     if not (math.isfinite(gain) and gain != 0):
         raise ValueError(f"actuator gain must be finite and non-zero, got {gain!r}")
-    if vehicle.model != "quarter_car":
-        raise ValueError(f"the control check runs quarter cars only, got {vehicle.model}")
+    if vehicle.model not in ENV_IDS:
+        raise ValueError(f"the control check runs {' and '.join(ENV_IDS)} models, got {vehicle.model}")
     reward = {} if reference is None else {"comfort_ref": reference.comfort_ref,
                                            "road_holding_ref": reference.road_holding_ref}
-    env = gym.make(ENV_ID, vehicle=linear_part(vehicle), full_state=True, reward=reward)
+    env = gym.make(ENV_IDS[vehicle.model], vehicle=linear_part(vehicle), full_state=True, reward=reward)
     try:
         policy = LQRPolicy(road_class=ROAD[0], speed=ROAD[1])
         policy.reset(env)
         core = core_of(env)
         task = core.task
         return Controller(name, np.asarray(policy.design.K), tuple(task.system.states), float(gain),
-                          core.options, float(task.comfort_ref), float(task.road_holding_ref))
+                          core.options, float(task.comfort_ref), float(task.road_holding_ref),
+                          tuple(task.comfort_outputs), tuple(task.corners))
     finally:
         env.close()
 
 
 def _costs(aw: np.ndarray, tyre: np.ndarray, dt: float) -> dict[str, float]:
+    """RMS over the kept samples of ``(n,)`` or ``(n, k)`` signals, mean square over the ``k``
+    (the env's averaging over seats and tyres)."""
     keep = slice(round(SKIP / dt), None)
-    return {"a_w": float(rms(aw[keep])), "tyre_load": float(rms(tyre[keep])), "stable": True}
+
+    def pooled(x):
+        return float(np.sqrt(np.mean(np.square(rms(np.asarray(x).reshape(len(x), -1)[keep], axis=0)))))
+
+    return {"a_w": pooled(aw), "tyre_load": pooled(tyre), "stable": True}
 
 
 UNSTABLE = {"a_w": None, "tyre_load": None, "stable": False}
@@ -152,15 +180,18 @@ def predict(ctrl: Controller, vehicle: Vehicle, road: Inputs) -> dict[str, Any]:
         raise ValueError(f"design states {ctrl.states} differ from the simulated {sim.system.states}")
     s = sim.substeps
     r = road.road_half(0.5 / sim.h)
+    r = r.reshape(r.shape[0], -1)
     n = round(road.duration / ctrl.dt)
-    iw, it, idf = (sim.output_index(k) for k in ("body_acc_w", "tire_load_ratio", "susp_defl"))
+    iw = [sim.output_index(o) for o in ctrl.comfort]
+    it = [sim.output_index(f"tire_load_ratio{c}") for c in ctrl.corners]
+    idf = [sim.output_index(f"susp_defl{c}") for c in ctrl.corners]
     state = sim.initial_state(1)
-    aw, tyre = np.zeros(n), np.zeros(n)
+    aw, tyre = np.zeros((n, len(iw))), np.zeros((n, len(it)))
     for k in range(n):
         seg = r[k * s:(k + 1) * s + 1]
         f = ctrl.force(state.x[0], seg[0])
-        y = sim.step(state, seg[None, :, None], np.array([[f]]))[0]
-        if not (np.all(np.isfinite(y)) and abs(y[idf]) < DIVERGED_TRAVEL):
+        y = sim.step(state, seg[None], f[None])[0]
+        if not (np.all(np.isfinite(y)) and np.all(np.abs(y[idf]) < DIVERGED_TRAVEL)):
             return dict(UNSTABLE)
         # Sample k+1 of the road grid; aligned with the truth's samples below.
         if k + 1 < n:
@@ -172,8 +203,9 @@ class TruthController:
     """``ctrl`` as the truth simulator's closed-loop controller (its hook protocol).
 
     Maps the truth's physical signals onto the design model's states by name
-    (:data:`TRUTH_SIGNALS`), keeps its own Wk filter (the model's ``body_acc_w_filter_*``
-    states, same realisation) and logs ``body_acc_w`` at every sample.
+    (:data:`TRUTH_SIGNALS`, :data:`HALF_TRUTH_SIGNALS`), keeps its own Wk filter per comfort
+    output (the model's ``*_w_filter_*`` states, same realisation) and logs the weighted
+    accelerations at every sample.
     """
 
     def __init__(self, ctrl: Controller) -> None:
@@ -182,44 +214,59 @@ class TruthController:
         filt = weighting_filter(ctrl.options.reward.weighting)
         self.A, self.B = np.asarray(filt.A), np.asarray(filt.B)[:, 0]
         self.C, self.D = np.asarray(filt.C)[0], float(np.asarray(filt.D)[0, 0])
-        self.n_filter = self.A.shape[0]
+        nf = self.A.shape[0]
+        self.n_filter = nf * len(ctrl.comfort)
         self.ctrl = ctrl
+        half = len(ctrl.corners) == 2
+        table = HALF_TRUTH_SIGNALS if half else TRUTH_SIGNALS
+        self._inputs = [o.removesuffix("_w") for o in ctrl.comfort]
+        self._roads = [f"road{c}" for c in ctrl.corners]
         self._source: list[tuple[str, Any]] = []
         for name in ctrl.states:
-            if name.startswith("body_acc_w_filter_"):
-                self._source.append(("filter", int(name.rsplit("_", 1)[1])))
-            elif name in TRUTH_SIGNALS:
-                self._source.append(("signal", TRUTH_SIGNALS[name]))
+            head, _, idx = name.rpartition("_filter_")
+            if head in ctrl.comfort:
+                self._source.append(("filter", ctrl.comfort.index(head) * nf + int(idx)))
+            elif name in table:
+                self._source.append(("signal", table[name]))
             else:
                 raise ValueError(f"the truth has no signal for model state {name!r}")
-        self.a_w: list[float] = []
+        self._disp = [v for v in table.values() if "_disp" in v]
+        self.a_w: list[list[float]] = []
 
-    def filter_rates(self, z, body_acc: float) -> list[float]:
-        return (self.A @ np.asarray(z) + self.B * body_acc).tolist()
+    def filter_rates(self, z, accs) -> list[float]:
+        z, nf = np.asarray(z), self.A.shape[0]
+        parts = [self.A @ z[j * nf:(j + 1) * nf] + self.B * a for j, a in enumerate(accs)]
+        return np.concatenate(parts).tolist()
 
-    def command(self, k: int, signals: dict[str, float], z) -> float:
-        if not abs(signals["body_disp"] - signals["wheel_disp"]) < DIVERGED_TRAVEL:
-            raise Diverged(f"deflection beyond {DIVERGED_TRAVEL} m at sample {k}")
-        z = np.asarray(z)
-        self.a_w.append(float(self.C @ z + self.D * signals["body_acc"]))
+    def command(self, k: int, signals: dict[str, float], z):
+        if not all(abs(signals[d]) < DIVERGED_TRAVEL for d in self._disp):
+            raise Diverged(f"a displacement beyond {DIVERGED_TRAVEL} m at sample {k}")
+        z, nf = np.asarray(z), self.A.shape[0]
+        self.a_w.append([float(self.C @ z[j * nf:(j + 1) * nf] + self.D * signals[s])
+                         for j, s in enumerate(self._inputs)])
         x = np.array([z[ref] if kind == "filter" else signals[ref] for kind, ref in self._source])
-        return self.ctrl.force(x, signals["road"]) / self.ctrl.gain
+        u = self.ctrl.force(x, [signals[r] for r in self._roads]) / self.ctrl.gain
+        return u.tolist() if len(self.ctrl.corners) == 2 else float(u[0])
 
 
-def truth_run(ctrl: Controller, truth: QuarterTruth, road: Inputs) -> dict[str, Any]:
+def truth_run(ctrl: Controller, truth: QuarterTruth | HalfTruth, road: Inputs) -> dict[str, Any]:
     """Closed-loop costs of ``ctrl`` in the truth car (samples ``0..n-1``, before each command)."""
-    if isinstance(truth, HalfTruth):
-        raise ValueError("the truth closed loop runs quarter cars only")
+    half = isinstance(truth, HalfTruth)
+    if half != (len(ctrl.corners) == 2):
+        raise ValueError("the controller and the truth car are different models")
     rate = truth_rate(truth)
     tc = TruthController(ctrl)
+    run = simulate_half if half else simulate_quarter
     try:
         with np.errstate(over="raise", invalid="raise"):
-            sig = simulate_quarter(truth, road.road_half(rate), None, ctrl.dt, rate, controller=tc)
+            sig = run(truth, road.road_half(rate), None, ctrl.dt, rate, controller=tc)
     except (Diverged, OverflowError, FloatingPointError):
         return dict(UNSTABLE)
     every = round(rate * ctrl.dt)
     n = len(tc.a_w)
-    tyre = sig["tire_force"][: n * every : every] / truth.corner.tyre.static_load
+    corners = [("tire_force_front", truth.front), ("tire_force_rear", truth.rear)] if half else [
+        ("tire_force", truth.corner)]
+    tyre = np.column_stack([sig[k][: n * every : every] / cn.tyre.static_load for k, cn in corners])
     return _costs(np.asarray(tc.a_w), tyre, ctrl.dt)
 
 
@@ -232,7 +279,7 @@ def _error(pred: dict, true: dict, key: str) -> float | None:
     return None if p is None or t is None or t == 0 else (p - t) / t
 
 
-def control_check(truth: QuarterTruth, nominal: Vehicle, variant: Variant | None,
+def control_check(truth: QuarterTruth | HalfTruth, nominal: Vehicle, variant: Variant | None,
                   road: Inputs | None = None) -> dict[str, Any]:
     """Predicted vs true closed-loop costs of the nominal and the augmented LQR on ``truth``.
 
@@ -242,7 +289,9 @@ def control_check(truth: QuarterTruth, nominal: Vehicle, variant: Variant | None
     ``{"predicted", "true", "error"}`` with :data:`METRICS` (errors relative to the truth; a
     loop unstable in both counts as predicted, error 0).
     """
-    road = road or held_out_road()
+    if road is None:
+        half = nominal.model == "half_car"
+        road = held_out_road(wheelbase=float(nominal.params.wheelbase) if half else 0.0)
     variant = variant or Variant(nominal)
     augmented = variant.augmented_vehicle()
     a = design(nominal)
@@ -301,7 +350,7 @@ def variant_from_selected(nominal: Vehicle, selected: dict[str, dict]) -> Varian
 
 
 def case_truth(result: dict[str, Any], nominal: Vehicle, duration: float = 40.0,
-               log_rate: float = 200.0) -> QuarterTruth:
+               log_rate: float = 200.0) -> QuarterTruth | HalfTruth:
     """The truth car of a finished benchmark case (regenerated from its seed and index)."""
     from .family_cases import CASE_PLAN, generate_case
 

@@ -16,7 +16,7 @@ expected catalogue answer:
 * **gap**: holdout gap shrink >= :data:`SHRINK_TARGET`, or gap after <= :data:`FLOOR_MARGIN`
   x the true noise floor (the chain's added noise over the measured RMS, per channel, RMS-combined);
 * seconds per diagnosis;
-* optionally (``control=True``, quarter cars) the control check of :mod:`.control_check`: the
+* optionally (``control=True``) the control check of :mod:`.control_check`: the
   env's LQR designed on the nominal and on the augmented model, predicted vs true closed-loop
   a_w and tyre load in the truth car (``result["control"]``).
 
@@ -215,13 +215,10 @@ def run_case(
 
 
 def control_entry(truth, nominal: Vehicle, variant) -> dict[str, Any] | None:
-    """:func:`.control_check.control_check` of one case; ``None`` for a half car (not yet
-    supported), ``{"error": ...}`` when the check cannot run on the case."""
+    """:func:`.control_check.control_check` of one case (``{"error": ...}`` when the check
+    cannot run on the case)."""
     from .control_check import control_check
-    from .truth_family import QuarterTruth
 
-    if not isinstance(truth, QuarterTruth):
-        return None
     try:
         return control_check(truth, nominal, variant)
     except ValueError as exc:
@@ -266,9 +263,9 @@ def run_family(
         from .control_check import check_result
 
         for r in results:
-            if "control" not in r and r["model"] == "quarter":
+            if "control" not in r:
                 try:
-                    r["control"] = check_result(r, nominals["quarter"], duration, log_rate)
+                    r["control"] = check_result(r, nominals[r["model"]], duration, log_rate)
                 except ValueError as exc:
                     r["control"] = {"error": str(exc)}
     bar = tqdm(total=len(todo), desc="diagnose-benchmark", unit="case", disable=not progress)

@@ -157,7 +157,7 @@ def simulate_quarter(
 
     Closed loop: with a ``controller`` the commands come from it (``command`` is ignored).
     It carries ``n_filter`` states of its own, integrated here with the car and driven by the
-    body acceleration [m/s^2] (``filter_rates(z, body_acc) -> list``: a measuring filter such
+    body acceleration [m/s^2] (``filter_rates(z, (body_acc,)) -> list``: a measuring filter such
     as a comfort weighting), and at every log sample ``k`` it is called as
     ``controller.command(k, signals, z) -> float`` [N], ``signals`` the truth's physical states
     at that instant (``body_disp``, ``wheel_disp`` [m], ``body_vel``, ``wheel_vel`` [m/s],
@@ -225,7 +225,7 @@ def simulate_quarter(
         if dynamic:
             der += [fd, act.acceleration(fa, fd, uc)]
         if nf:
-            der += controller.filter_rates(y[iz:], a_s)
+            der += controller.filter_rates(y[iz:], (a_s,))
         if record is not None:
             out[record] = (a_s, a_w, d, v, zs, zw, load, load + tyre.static_load, fa)
         return der
@@ -267,10 +267,23 @@ def simulate_quarter(
 
 
 def simulate_half(
-    car: HalfTruth, road_half: np.ndarray, command: np.ndarray, log_dt: float, rate: float = INTERNAL_RATE
+    car: HalfTruth,
+    road_half: np.ndarray,
+    command: np.ndarray | None,
+    log_dt: float,
+    rate: float = INTERNAL_RATE,
+    controller=None,
 ) -> dict[str, np.ndarray]:
     """Integrate the half car; ``road_half`` ``(2 N + 1, 2)`` front/rear road [m], ``command``
-    ``(T, 2)`` front/rear force commands [N] at the log rate (see :func:`simulate_quarter`)."""
+    ``(T, 2)`` front/rear force commands [N] at the log rate (see :func:`simulate_quarter`).
+
+    Closed loop as in :func:`simulate_quarter`: the controller's filters are driven by the two
+    seat accelerations (``filter_rates(z, (seat_acc_front, seat_acc_rear))``), its ``command``
+    returns the (front, rear) commands and ``signals`` holds ``body_disp`` [m], ``pitch`` [rad],
+    ``wheel_disp_*``, ``seat_disp_*`` [m], their rates ``body_vel``, ``pitch_rate``,
+    ``wheel_vel_*``, ``seat_vel_*``, ``actuator_force_*`` [N], ``seat_acc_*`` [m/s^2] and
+    ``road_*`` [m] (``*`` = ``front``, ``rear``).
+    """
     h = 1.0 / rate
     _check_start(road_half)
     road_arr = np.asarray(road_half, dtype=float)
@@ -284,11 +297,13 @@ def simulate_half(
         if cn.mount is not None:
             raise ValueError("the half-car truth has no mounts")
     ix = [12, 12 + _actuator_state(car.front.actuator)]
-    nstate = ix[1] + _actuator_state(car.rear.actuator)
+    iz = ix[1] + _actuator_state(car.rear.actuator)
+    nf = controller.n_filter if controller is not None else 0
+    nstate = iz + nf
     ks, cs, ms = car.seat_stiffness, car.seat_damping, car.seat_mass
     seat_arm = (-c, -d)
     out = np.zeros((n + 1, 20))
-    cmd = np.asarray(command, dtype=float).T.tolist()
+    cmd = [[], []] if controller is not None else np.asarray(command, dtype=float).T.tolist()
     laws = [
         (
             cn.strut.tension,
@@ -333,9 +348,30 @@ def simulate_half(
         az, ath = fz / car.body_mass, mth / car.pitch_inertia
         if record is not None:
             out[record] = (*acc_s, az + a * ath, az - b * ath, *acc_w, *rec[0], *rec[1], az, ath)
-        return [vz, vth, w1, w2, vs1, vs2, az, ath, acc_w[0], acc_w[1], acc_s[0], acc_s[1], *der_act]
+        der = [vz, vth, w1, w2, vs1, vs2, az, ath, acc_w[0], acc_w[1], acc_s[0], acc_s[1], *der_act]
+        if nf:
+            der += controller.filter_rates(y[iz:], acc_s)
+        return der
 
-    _rk4(rhs, [0.0] * nstate, n, h, _steps_per_sample(rate, log_dt))
+    every = _steps_per_sample(rate, log_dt)
+    on_sample = None
+    if controller is not None:
+        state_names = ("body_disp", "pitch", "wheel_disp_front", "wheel_disp_rear", "seat_disp_front",
+                 "seat_disp_rear", "body_vel", "pitch_rate", "wheel_vel_front", "wheel_vel_rear",
+                 "seat_vel_front", "seat_vel_rear")
+
+        def on_sample(k, y):
+            i = k * every
+            signals = dict(zip(state_names, y[:12]))
+            for e, (end, (_, _, act, dynamic, _, _)) in enumerate(zip(("front", "rear"), laws)):
+                held = _command(cmd[e], log_dt, i * h - act.delay - 1e-6 * h)
+                signals[f"actuator_force_{end}"] = y[ix[e]] if dynamic else act.gain * held
+                signals[f"seat_acc_{end}"] = float(out[i, e])
+                signals[f"road_{end}"] = road[2 * i][e]
+            for e, u in enumerate(controller.command(k, signals, y[iz:])):
+                cmd[e].append(float(u))
+
+    _rk4(rhs, [0.0] * nstate, n, h, every, on_sample)
     names = [
         "seat_acc_front",
         "seat_acc_rear",
@@ -350,7 +386,10 @@ def simulate_half(
             for k in ("susp_defl", "susp_vel", "body_disp", "wheel_disp", "tire_force", "tire_total")
         ]
     names += ["body_acc", "pitch_acc"]
-    return {k: out[:, i] for i, k in enumerate(names)}
+    signals = {k: out[:, i] for i, k in enumerate(names)}
+    if controller is not None:
+        signals["command"] = np.asarray(cmd).T
+    return signals
 
 
 STEP_LIMIT = 1.3

@@ -86,3 +86,15 @@ def test_variant_from_selected_rebuilds_the_augmented_model(nominal):
     assert v.augmented_vehicle().effects.actuator_lag.delay == pytest.approx(0.005)
     with pytest.raises(ValueError, match="unknown selected effect"):
         cc.variant_from_selected(nominal, {"warp_drive": {}})
+
+
+def test_half_car_truth_closed_loop_matches_the_project_simulator():
+    # Two tyres on one road (the rear one a wheelbase behind), both seats' Wk filters in the controller.
+    half = load_vehicle("ford_ka_ev_half_car")
+    road = cc.held_out_road(3.0, wheelbase=half.params.wheelbase)
+    lqr = cc.design(half)
+    assert lqr.K.shape[0] == 2 and lqr.comfort == ("seat_acc_front_w", "seat_acc_rear_w")
+    pred = cc.predict(lqr, half, road)
+    true = cc.truth_run(lqr, build_truth(Parts(), half), road)
+    assert abs(pred["a_w"] / true["a_w"] - 1) < 1e-3
+    assert abs(pred["tyre_load"] / true["tyre_load"] - 1) < 1e-3
