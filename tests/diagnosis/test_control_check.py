@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import argparse
+import json
 import math
 
 import pytest
 
 from suspension_gym.envs.config import load_vehicle
+from suspension_gym.envs.diagnosis import benchmark_cli
 from suspension_gym.envs.diagnosis import control_check as cc
+from suspension_gym.envs.diagnosis import family_benchmark as fb
 from suspension_gym.envs.diagnosis.family_cases import build_truth
 from suspension_gym.envs.diagnosis.truth_cases import Parts
 from suspension_gym.envs.diagnosis.variant import Variant
@@ -98,3 +102,33 @@ def test_half_car_truth_closed_loop_matches_the_project_simulator():
     true = cc.truth_run(lqr, build_truth(Parts(), half), road)
     assert abs(pred["a_w"] / true["a_w"] - 1) < 1e-3
     assert abs(pred["tyre_load"] / true["tyre_load"] - 1) < 1e-3
+
+
+def test_benchmark_control_check_column_on_a_resumed_case(tmp_path, monkeypatch):
+    # A finished case (no control entry) gets the check from its regenerated truth and its
+    # selected parameters when the benchmark is rerun with --control-check.
+    out = tmp_path / "bench"
+    argv = ["--cases", "c_error", "--duration", "6", "--out", str(out), "--no-progress",
+            "--candidates", "damping_error,tire_stiffness_error"]
+
+    def parse(*extra):
+        p = argparse.ArgumentParser()
+        benchmark_cli.add_arguments(p)
+        return p.parse_args([*argv, *extra])
+
+    assert benchmark_cli.run(parse()) == 0
+    assert "control" not in json.loads((out / "benchmark.json").read_text())["cases"][0]
+    short = cc.held_out_road(3.0)
+    monkeypatch.setattr(cc, "held_out_road", lambda **kw: short)
+
+    def boom(*a, **k):
+        raise AssertionError("a finished case was diagnosed again")
+
+    monkeypatch.setattr(fb, "run_case", boom)
+    assert benchmark_cli.run(parse("--control-check")) == 0
+    case = json.loads((out / "benchmark.json").read_text())["cases"][0]
+    control = case["control"]
+    assert set(control) >= {"nominal", "augmented", "verdict"}, control
+    assert control["nominal"]["true"]["stable"] and control["augmented"]["predicted"]["stable"]
+    md = (out / "benchmark.md").read_text()
+    assert "## Control prediction" in md and "| 0 | c_error |" in md.split("## Control prediction")[1]
