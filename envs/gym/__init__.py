@@ -20,7 +20,7 @@ _EXPORTS = {
     "InWheelQuarterCarVectorEnv": "vector", "HalfCarVectorEnv": "vector",
     "BatchedSuspension": "core", "RoadConfig": "config", "ActuatorConfig": "config",
     "RewardConfig": "config", "TerminationConfig": "config", "SB3VecEnv": "sb3",
-    "run_env_benchmark": "bench",
+    "run_env_benchmark": "bench", "Task": "task", "QuadraticObjective": "task", "LinearProblem": "task",
 }
 
 __getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals(), also=("ENV_IDS", "register_envs"))

@@ -23,6 +23,10 @@ COMMON = r"""
     8608 class C at 20 m/s (from its frequency response), so the passive vehicle scores about
     1 per term there and the default weights (1, 1, 1, 0.1) are comparable.
 
+    All of it is defined in :mod:`suspension_gym.envs.gym.task` (``env.unwrapped.task``);
+    ``task.quadratic_objective()`` is the comfort, road-holding and effort part as weights on
+    the outputs of the simulator's linear system ``task.problem.system``.
+
     ## Starting State
 
     Each episode draws, through ``np_random`` in this order: the ISO 8608 class (default B or
