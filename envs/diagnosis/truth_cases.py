@@ -12,8 +12,10 @@ the parameter is an **equivalent**, defined on the truth's own fit-log motion:
   each other are one damping (``damping_error`` if more than 3 % off nominal, else nothing);
 * friction (``coulomb_friction``): least-squares level ``F`` of ``F tanh(v / 0.01 m/s)`` (the
   catalogue's smoothing) fitted to the dry Stribeck force over the fit log's rates;
-* stops (``bump_stop`` compression, ``rebound_stop``): the true clearance and the least-squares
-  secant stiffness ``sum x F / sum x^2`` over the engaged fit-log samples (engagement ``x``);
+* stops (``bump_stop`` compression, ``rebound_stop``): the linear stop (clearance and stiffness)
+  whose force best matches the truth's over the fit log in least squares (:func:`linear_stop`;
+  a progressive stop is matched by a later clearance and a steeper slope, not by its own
+  clearance with a secant);
 * actuator (``actuator_lag``): ``time_constant = 2 zeta / wn`` (same low-frequency phase as the
   second-order actuator) and ``delay`` = the dead time;
 * mount (``mount_viscoelasticity``): the true mounted mass and the ``alpha`` whose catalogue
@@ -193,6 +195,30 @@ def mount_law(parts: Parts) -> MaxwellMount | None:
     return MaxwellMount(k0, tuple((k * k0, r) for k, r in branches))
 
 
+def linear_stop(stop: ProgressiveStop, d: np.ndarray, points: int = 400) -> tuple[float, float] | None:
+    """Best linear stop ``(clearance [m], stiffness [N/m])`` for ``stop`` over deflections ``d`` [m].
+
+    Least squares of the stop force over every fit-log sample (free ones count: a clearance
+    too small is penalised where the truth is still free), the clearance searched on a grid that
+    contains the true one (a linear truth gives itself back), the stiffness in closed form.
+    None if the stop never engages.
+    """
+    travel = -d if stop.side == "compression" else d
+    force = np.array([stop.magnitude(stop.engagement(float(q))) for q in d])
+    if not np.any(force > 0):
+        return None
+    reach = float(np.max(travel))
+    grid = np.unique(np.concatenate([[stop.clearance], np.linspace(0.5 * stop.clearance, reach, points)]))
+    best = None
+    for c in grid[grid < reach]:
+        z = np.maximum(travel - c, 0.0)
+        k = float(np.sum(z * force) / np.sum(z * z))
+        sse = float(np.sum((force - k * z) ** 2))
+        if best is None or sse < best[0] * (1.0 - 1e-9):  # ties keep the smaller (true) clearance
+            best = (sse, float(c), k)
+    return best[1], best[2]
+
+
 def equivalent_alpha(mount: MaxwellMount, band: tuple[float, float] = (2.0, 30.0)) -> float:
     """Catalogue-rubber ``alpha`` [m] best matching ``mount``'s complex stiffness over ``band`` [Hz]."""
     e0, e1, c1 = CATALOGUE_RUBBER
@@ -237,13 +263,11 @@ def answer(
         expected["coulomb_friction"] = {"friction_force": float(np.sum(g * dry) / np.sum(g * g))}
         law["coulomb_friction"] = False
     for stop in stop_laws(parts, nominal["spring_stiffness"] * parts.scale["spring_stiffness"]):
-        x = np.array([stop.engagement(float(q)) for q in d])
-        x = x[x > 0]
-        if x.size == 0:
+        fitted = linear_stop(stop, d)
+        if fitted is None:
             continue
-        k = float(np.sum(x * stop.magnitude(x)) / np.sum(x * x))
         name = "bump_stop" if stop.side == "compression" else "rebound_stop"
-        expected[name] = {"clearance": stop.clearance, "stiffness": k}
+        expected[name] = {"clearance": fitted[0], "stiffness": fitted[1]}
         law[name] = stop.k3 == 0
     mount = mount_law(parts)
     if mount is not None:

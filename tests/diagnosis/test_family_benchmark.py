@@ -58,6 +58,23 @@ def test_equivalents_reduce_to_the_catalogue_law(quarter):
     assert expected["coulomb_friction"]["friction_force"] == pytest.approx(0.04 * weight, rel=0.02)
 
 
+def test_linear_stop_equivalent_of_a_progressive_stop():
+    from suspension_gym.envs.diagnosis.truth_cases import linear_stop
+    from suspension_gym.envs.diagnosis.truth_laws import ProgressiveStop
+
+    d = np.random.default_rng(0).normal(0.0, 0.01, 20000)
+    assert linear_stop(ProgressiveStop(0.015, 1e5, 0.0, "rebound"), d) == pytest.approx((0.015, 1e5))
+    prog = ProgressiveStop(0.015, 1e5, 1e9)
+    c, k = linear_stop(prog, d)
+    force = np.array([prog.magnitude(prog.engagement(x)) for x in d])
+    x_true = np.maximum(-d - 0.015, 0.0)
+    secant = np.sum(x_true * force) / np.sum(x_true**2)
+    sse_secant = np.sum((force - secant * x_true) ** 2)
+    assert np.sum((force - k * np.maximum(-d - c, 0.0)) ** 2) < 0.5 * sse_secant
+    assert c > 0.015 and k > secant  # later and steeper than the secant at the true clearance
+    assert linear_stop(ProgressiveStop(0.2, 1e5, 0.0), d) is None  # never engaged
+
+
 def test_equivalent_alpha_of_a_catalogue_shaped_mount_is_alpha():
     z = ZenerMount(alpha=0.04)
     assert CATALOGUE_RUBBER == (z.E0, z.E1, z.C1)
