@@ -72,7 +72,7 @@ HALF_TRUTH_SIGNALS = {
     "body": "body_disp", "pitch": "pitch", "body_rate": "body_vel", "pitch_rate": "pitch_rate",
     **{f"{m}_{e}{r}": f"{m}_{'vel' if r else 'disp'}_{e}"
        for m in ("wheel", "seat") for e in ("front", "rear") for r in ("", "_rate")},
-    **{f"actuator_force_{e}": f"actuator_force_{e}" for e in ("front", "rear")},
+    **{f"actuator_{e}_force": f"actuator_force_{e}" for e in ("front", "rear")},
 }
 """Model state -> truth signal of :func:`.truth_family.simulate_half`'s closed loop."""
 

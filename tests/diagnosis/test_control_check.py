@@ -102,6 +102,10 @@ def test_half_car_truth_closed_loop_matches_the_project_simulator():
     true = cc.truth_run(lqr, build_truth(Parts(), half), road)
     assert abs(pred["a_w"] / true["a_w"] - 1) < 1e-3
     assert abs(pred["tyre_load"] / true["tyre_load"] - 1) < 1e-3
+    # A fitted lag adds one force state per actuator; the truth supplies its actuators' forces.
+    lagged = cc.design(half.with_effects({"actuator_lag": {"time_constant": 0.01}}))
+    assert cc.TruthController(lagged)._source[12:14] == [("signal", "actuator_force_front"),
+                                                         ("signal", "actuator_force_rear")]
 
 
 def test_benchmark_control_check_column_on_a_resumed_case(tmp_path, monkeypatch):
