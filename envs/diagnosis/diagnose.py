@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config import Vehicle
-from .attribution import Attributor, Scored, SelectionRules, Term
+from .attribution import Attributor, Scored, SelectionRules
 from .candidates import CANDIDATE_NAMES, SENSOR_KINDS, build_candidates, measurement_candidate
 from .dataset import LogSet
 from .gap import gap_dict, noise_floor
@@ -40,7 +40,8 @@ class DiagnosisSettings:
     warmup: float = 1.5
     """Lead-in of each segment [s]."""
     candidates: tuple[str, ...] | None = None
-    """Candidates to try (default: all that apply)."""
+    """Candidates to try (default: all that apply, the measurement chain ``measurement_delay``
+    included; a restricted list includes the chain only when it names it)."""
     rules: SelectionRules = field(default_factory=SelectionRules)
     """Selection thresholds."""
 
@@ -74,7 +75,8 @@ class Diagnosis:
     evaluations: int = 0
     """Replays run by the attribution."""
     chain: Scored | None = None
-    """The measurement-chain model under every explanation (output delay), when the data need it."""
+    """The measurement chain (output delay, anti-alias cut-off) when the selection needs it; its
+    holdout figures are those of the whole selected explanation."""
 
 
 def load_logs(fit_paths: list[str | os.PathLike], holdout_paths: list[str | os.PathLike]
@@ -125,30 +127,33 @@ def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
     defl_name = "susp_defl" if "susp_defl" in nom_fit.names else "susp_defl_front"
     deflection = np.concatenate(fit.predicted(nom_fit, defl_name))
     has_force = all(log.has_force and np.any(log.force != 0) for log in fit_logs)
-    cands, skipped = build_candidates(nominal, deflection, has_force, channels=dict(fit.scale),
-                                      dt=float(np.median([log.dt for log in fit_logs])))
+    dt = float(np.median([log.dt for log in fit_logs]))
+    cands, skipped = build_candidates(nominal, deflection, has_force, channels=dict(fit.scale), dt=dt)
+    chain_candidate = measurement_candidate(dt)
     if settings.candidates is not None:
         wanted = set(settings.candidates)
         # "sensor_gain" / "sensor_offset" select that sensor candidate of every channel.
-        known = {c.name for c in cands} | set(skipped) | set(SENSOR_KINDS)
+        known = {c.name for c in cands} | set(skipped) | set(SENSOR_KINDS) | {chain_candidate.name}
         unknown = sorted(wanted - known)
         if unknown:
             raise ValueError(f"unknown candidate(s) {unknown}; valid: "
-                             f"{', '.join([*CANDIDATE_NAMES, *SENSOR_KINDS])}")
+                             f"{', '.join([*CANDIDATE_NAMES, *SENSOR_KINDS, chain_candidate.name])}")
         cands = [c for c in cands if c.name in wanted or c.name.split(".", 1)[0] in wanted]
+        if chain_candidate.name not in wanted:
+            chain_candidate = None
     with tqdm(total=None, desc="diagnose", unit="fit", disable=not progress, leave=False) as bar:
         attributor = Attributor(nominal, fit, hold, settings.rules, progress=bar)
-        chain, j_chain = _measurement_chain(attributor, j0, noise, settings)
-        singles, selected, steps, noise = select(attributor, cands, j_chain, noise)
-        if chain is not None and selected is not None:
-            # The chain's delay was fitted on the nominal model: refit it with the explanation.
-            bar.set_postfix_str("joint refit with the measurement chain", refresh=False)
-            joint = attributor.fit([*attributor.base, *selected.terms], max_nfev=settings.rules.joint_nfev)
-            if joint.j_fit <= selected.j_fit:
-                attributor.base = [t for t in joint.terms if t.candidate.kind == "chain"]
-                chain = dataclasses.replace(chain, terms=attributor.base, intervals=joint.intervals)
-                vehicle_terms = [t for t in joint.terms if t.candidate.kind != "chain"]
-                selected = dataclasses.replace(joint, terms=vehicle_terms)
+        pool = cands if chain_candidate is None else [*cands, chain_candidate]
+        singles, selected, steps, noise = select(attributor, pool, j0, noise)
+    chain = None
+    if selected is not None and any(t.candidate.kind == "chain" for t in selected.terms):
+        # The measurement chain competes with the vehicle candidates in the selection (a delay
+        # can mimic a mass or damping error and the reverse), but it is the data's property:
+        # it sits under the vehicle explanation and is reported apart.
+        attributor.base = [t for t in selected.terms if t.candidate.kind == "chain"]
+        chain = dataclasses.replace(selected, terms=attributor.base)
+        vehicle_terms = [t for t in selected.terms if t.candidate.kind != "chain"]
+        selected = dataclasses.replace(selected, terms=vehicle_terms) if vehicle_terms else None
     variant = attributor.compose(selected.terms if selected is not None else [])
     if selected is None and chain is None:
         aug_hold, gap_after = nom_hold, gap_before
@@ -168,27 +173,6 @@ def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
         localization=localization, seconds=time.perf_counter() - t0, settings=settings,
         evaluations=attributor.evaluations,
     )
-
-
-def _measurement_chain(att: Attributor, j0: float, noise: dict, settings: DiagnosisSettings
-                       ) -> tuple[Scored | None, float]:
-    """Fit the measurement chain's output delay on the nominal model; keep it when it is needed.
-
-    It must pass the same holdout test as a vehicle candidate and be more than a practical
-    no-change; it then sits under every explanation (``att.base``). Returns (the chain fit or
-    ``None``, holdout ``J`` the selection starts from).
-    """
-    rules = settings.rules
-    jn = noise["overall"] ** 2
-    cand = measurement_candidate(float(np.median([log.dt for log in att.fit_set.logs])))
-    att.tick(cand.name)
-    fitted = att.fit([Term(cand, cand.starts()[0])], grid_for=cand.name)
-    gain = j0 - fitted.j_holdout
-    needed = rules.gap_left(j0, jn) and gain > rules.threshold(j0, jn, 1)
-    if not needed or fitted.irrelevant(att.nominal):
-        return None, j0
-    att.base = list(fitted.terms)
-    return fitted, fitted.j_holdout
 
 
 def diagnose_files(fit_paths, holdout_paths, settings: DiagnosisSettings | None = None,

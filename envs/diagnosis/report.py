@@ -42,8 +42,6 @@ def build_report(diag: Diagnosis) -> dict[str, Any]:
     """The JSON report (keys of issue 5 plus context)."""
     rules = diag.settings.rules
     j0, jn = diag.gap_before["overall"] ** 2, diag.noise["overall"] ** 2
-    if diag.chain is not None:
-        j0 = diag.chain.j_holdout  # candidates are judged on top of the measurement chain
     candidates = []
     for s in diag.singles:
         term = _params(s, diag)[0]
@@ -117,7 +115,7 @@ def _chain(diag: Diagnosis) -> dict[str, Any] | None:
     return {"output_delay_s": rep["delay"], "anti_alias_cutoff_hz": cutoff if math.isfinite(cutoff) else None,
             "interval_95": list(ci.get("delay", (None, None))),
             "cutoff_interval_95": list(ci.get("cutoff", (None, None))),
-            "gap_with_chain_only": diag.chain.gap_holdout,
+            "gap_with_chain_only": next((c.gap_holdout for c in diag.singles if c.names == (t.name,)), None),
             "note": "every measured output lags the model by this delay (anti-alias filter group delay "
                     "or a clock offset) and passes a 4th-order Butterworth low-pass at the cut-off; "
                     "a property of the data acquisition, not of the vehicle"}

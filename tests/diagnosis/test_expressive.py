@@ -179,3 +179,37 @@ def test_tiny_parameter_change_is_nominal_within_tolerance(tmp_path, nominal):
     tyre = next(c for c in report["candidates"] if c["effect"] == "tire_stiffness_error")
     assert not tyre["supported"] and "tolerance" in tyre["nominal_within_tolerance"]
     assert "tolerance" in markdown(report)
+
+
+def test_anti_alias_filter_is_the_measurement_chain_not_the_vehicle(tmp_path, nominal):
+    """A causal 4th-order Butterworth at 70 Hz before 200 Hz sampling delays every output by
+    about 5.9 ms at low frequency: the chain explains it, no vehicle parameter is changed."""
+    from scipy.signal import butter, sosfilt
+
+    rng = np.random.default_rng(11)
+    sos = butter(4, 70.0, fs=1000.0, output="sos")
+    paths = []
+    for name, speeds in (("fit", syn.FIT_SPEEDS), ("holdout", syn.HOLDOUT_SPEEDS)):
+        exc = syn.excitation(rng, 8.0, 0.001, float(rng.uniform(*speeds)), syn.static_weight(nominal))
+        # The command is held at the log rate, as the log says.
+        force = np.repeat(exc.force[::5], 5)[: exc.time.size]
+        clean = syn.simulate_truth(syn.truth_car(nominal, []), exc.time, exc.road, force)
+        measured = {}
+        for c in syn.BENCHMARK_CHANNELS:
+            y = sosfilt(sos, clean[c])[::5]
+            measured[c] = y + rng.normal(0.0, 0.015 * np.sqrt(np.mean(y**2)), y.size)
+        logged = syn.Excitation(exc.time[::5], exc.road[::5], exc.force[::5], exc.speed)
+        paths.append(syn.write_case_log(tmp_path / f"{name}.csv", nominal, logged, measured))
+    cands = ("measurement_delay", "damping_error", "sprung_mass_error", "unsprung_mass_error")
+    diag = diagnose_files(paths[:1], paths[1:], DiagnosisSettings(candidates=cands), progress=False)
+    assert diag.selected is None and diag.chain is not None
+    report = build_report(diag)
+    chain = report["measurement_chain"]
+    lag = chain["output_delay_s"] + (2.6131 / (2 * np.pi * chain["anti_alias_cutoff_hz"])
+                                     if chain["anti_alias_cutoff_hz"] else 0.0)
+    # Cut-off and delay trade against each other over the band the logs excite: the low-frequency
+    # group delay is what is identified, to within a third.
+    assert lag == pytest.approx(2.6131 / (2 * np.pi * 70.0), rel=0.3)
+    assert report["outcome"] in ("no gap", "partly unexplained")
+    assert diag.gap_after["overall"] < 0.3 * diag.gap_before["overall"]
+    assert diag.augmented.params == nominal.params
