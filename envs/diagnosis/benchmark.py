@@ -165,7 +165,7 @@ def confusion(results: list[dict]) -> dict[str, dict[str, int]]:
 
 
 def summarize(results: list[dict]) -> dict[str, Any]:
-    """Target figures of issue 5, section 3.2."""
+    """Headline figures: exact-set accuracy, no-effect selections, gap shrink, parameter errors, timing."""
     n = len(results)
     none_cases = [r for r in results if not r["hidden"]]
     effect_cases = [r for r in results if r["hidden"]]

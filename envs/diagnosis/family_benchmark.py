@@ -306,7 +306,7 @@ def confusion(results: list[dict]) -> dict[str, dict[str, int]]:
 
 
 def summarize(results: list[dict]) -> dict[str, Any]:
-    """Issue 10 target figures, overall and per seed."""
+    """Headline figures against the independent-family targets, overall and per seed."""
 
     def figures(rs: list[dict]) -> dict[str, Any]:
         none = [r for r in rs if not r["expected_set"]]

@@ -39,7 +39,7 @@ def _params(scored: Scored, diag: Diagnosis) -> list[dict[str, Any]]:
 
 
 def build_report(diag: Diagnosis) -> dict[str, Any]:
-    """The JSON report (keys of issue 5 plus context)."""
+    """The JSON report: gaps, noise floor, measurement chain, candidates, selection, outcome, context."""
     rules = diag.settings.rules
     j0, jn = diag.gap_before["overall"] ** 2, diag.noise["overall"] ** 2
     candidates = []

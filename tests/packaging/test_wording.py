@@ -8,8 +8,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 TRACKING = re.compile(r"\bissue[- ]?#?\d+|\bthe issue(?:'s)?\b|\bissue spec\b|\bstop \d+\b", re.IGNORECASE)
-SKIPPED = ("tests", "envs/diagnosis")
-"""The tests, and the diagnosis package while its benchmark targets are being reworded."""
+SKIPPED = ("tests",)
+"""The tests (they may quote what they guard against)."""
 
 
 def shipped_text_files():
