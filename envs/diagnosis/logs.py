@@ -154,7 +154,7 @@ def _check_time(path: str, t: np.ndarray, lines: list[int]) -> None:
     if bad.size:
         k = int(bad[0]) + 1
         raise ValueError(f"{path}: column 'time', row {k + 1} (line {lines[k]}): time is not "
-                         f"increasing ({t[k]!r} s after {t[k - 1]!r} s)")
+                         f"increasing ({float(t[k]):.6g} s after {float(t[k - 1]):.6g} s)")
     step = float(np.median(steps))
     off = np.abs(steps - step) > UNIFORM_TOLERANCE * step
     if off.any():

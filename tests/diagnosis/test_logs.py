@@ -96,7 +96,7 @@ def test_vehicle_by_name_and_known_effects(tmp_path):
     (lambda p: _edit_csv(p, 57, "body_acc", "nan"), ["'body_acc'", "row 57", "NaN"]),
     (lambda p: _edit_csv(p, 12, "wheel_acc", "abc"), ["'wheel_acc'", "row 12", "cannot parse"]),
     (lambda p: _edit_csv(p, 9, "susp_defl", ""), ["'susp_defl'", "row 9", "empty"]),
-    (lambda p: _edit_csv(p, 30, "time", "0.001"), ["'time'", "row 30", "not increasing"]),
+    (lambda p: _edit_csv(p, 30, "time", "0.001"), ["'time'", "row 30", "not increasing", "(0.001 s after"]),
     (lambda p: _edit_csv(p, 30, "time", "0.1475"), ["'time'", "row 30", "non-uniform"]),
     (lambda p: _edit_csv(p, 100, "susp_defl", "12.5"), ["'susp_defl'", "row 100", "wrong units"]),
     (lambda p: _edit_csv(p, 100, "body_acc", "9800"), ["'body_acc'", "row 100", "wrong units"]),
@@ -110,6 +110,7 @@ def test_bad_values_name_file_column_row(tmp_path, mutate, needles):
     assert str(path) in message
     for needle in needles:
         assert needle in message
+    assert "np." not in message  # numbers as numbers, not as numpy reprs
 
 
 def test_road_in_mm_is_rejected(tmp_path):
