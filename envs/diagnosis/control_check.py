@@ -304,7 +304,7 @@ def control_check(truth: QuarterTruth | HalfTruth, nominal: Vehicle, variant: Va
         out[label] = {"predicted": pred, "true": true,
                       "error": {m: _error(pred, true, m) for m in METRICS}}
     out.setdefault("augmented", out["nominal"])
-    out |= judge(out["nominal"]["error"], out["augmented"]["error"])
+    out |= judge(out["nominal"]["error"], out["augmented"]["error"], not out["augmented"]["true"]["stable"])
     return out
 
 
@@ -313,12 +313,15 @@ def _worst(err: dict[str, float | None]) -> float:
     return math.inf if any(v is None for v in vals) else max(abs(v) for v in vals)
 
 
-def judge(nominal_error: dict, augmented_error: dict) -> dict[str, Any]:
-    """Whether the augmented model predicts within :data:`TOLERANCE` where the nominal one misses."""
+def judge(nominal_error: dict, augmented_error: dict, augmented_unstable: bool = False) -> dict[str, Any]:
+    """Whether the augmented model predicts within :data:`TOLERANCE` where the nominal one misses
+    (``augmented_unstable``: its loop is unstable in prediction and truth; the verdict says so)."""
     aug_ok = _worst(augmented_error) <= TOLERANCE
     nom_miss = _worst(nominal_error) > TOLERANCE
     verdict = ("yes" if aug_ok and nom_miss else "both within" if aug_ok else
                "no (nominal within)" if not nom_miss else "no")
+    if aug_ok and augmented_unstable:
+        verdict += " (instability predicted)"
     return {"augmented_within": bool(aug_ok), "nominal_misses": bool(nom_miss), "verdict": verdict}
 
 

@@ -71,6 +71,8 @@ def test_unstable_in_both_counts_as_predicted():
     assert cc._error(unstable, unstable, "a_w") == 0.0
     assert cc._error({"a_w": 1.0}, unstable, "a_w") is None
     assert cc.judge({"a_w": 0.2, "tyre_load": 0.0}, {"a_w": 0.0, "tyre_load": 0.01})["verdict"] == "yes"
+    both = cc.judge({"a_w": None, "tyre_load": None}, {"a_w": 0.0, "tyre_load": 0.0}, augmented_unstable=True)
+    assert both["verdict"] == "yes (instability predicted)"
     verdict = cc.judge({"a_w": 0.01, "tyre_load": 0.0}, {"a_w": None, "tyre_load": 0.0})["verdict"]
     assert verdict == "no (nominal within)"
 
