@@ -34,7 +34,7 @@ import numpy as np
 from . import envtools
 from .baselines import FullStatePolicy
 from .lqr import road_velocity_intensity
-from .preview import PreviewProblem, env_objective, preview_steps, preview_times
+from .preview import PreviewProblem, preview_steps, preview_times
 
 TRAVEL_OUTPUT = "susp_defl"
 SLACK_PENALTY = (100.0, 100.0)
@@ -219,14 +219,15 @@ class MPCPolicy(FullStatePolicy):
             raise ValueError(f"the MPC policy needs the observations {missing} (its env_kwargs)")
         self._f_idx = names.index("actuator_force")
         self._p_idx = np.array([names.index(f"preview_{t:g}s") for t in times], dtype=int)
-        key = (id(core.asm.sim.system), core.layout.G.tobytes(), dt)
+        task = envtools.task_of(env)
+        objective = task.quadratic_objective()
+        key = (id(task.system), tuple(objective.outputs.items()), tuple(objective.effort), dt)
         if key == self._key:
             return
-        objective = env_objective(env)
         limits = self.limits or env_limits(env)
         q = road_velocity_intensity(ISO8608_CLASSES[self.road_class], self.speed)
         outputs = list(dict.fromkeys([*objective.outputs, TRAVEL_OUTPUT]))
-        problem = PreviewProblem(core.asm.sim.system, outputs, q, dt, preview_steps(self.preview, dt))
+        problem = PreviewProblem(task.system, outputs, q, dt, preview_steps(self.preview, dt))
         self.controller = MPCController(problem, objective, self.horizon, limits["max_force"],
                                         limits["max_rate"], limits.get("travel"))
         self._key = key

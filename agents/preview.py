@@ -222,7 +222,8 @@ def design_for_env(env: Any, horizon: float, road_class: str = "C", speed: float
 
     core = envtools.core_of(env)
     q = road_velocity_intensity(ISO8608_CLASSES[road_class], speed)
-    return design_preview(core.asm.sim.system, env_objective(env), q, float(core.options.dt), horizon)
+    task = envtools.task_of(env)
+    return design_preview(task.system, task.quadratic_objective(), q, float(core.options.dt), horizon)
 
 
 def preview_kwargs(horizon: float, dt: float = 0.01) -> Mapping[str, Any]:
@@ -271,7 +272,9 @@ class LQRPreviewPolicy(FullStatePolicy):
         if lag >= len(times):
             raise ValueError(f"the preview latency ({lag} steps) leaves nothing of the "
                              f"{self.horizon} s horizon")
-        key = (id(core.asm.sim.system), core.layout.G.tobytes(), dt, lag)
+        task = envtools.task_of(env)
+        objective = task.quadratic_objective()
+        key = (id(task.system), tuple(objective.outputs.items()), tuple(objective.effort), dt, lag)
         if key != self._key:
             self.design = design_for_env(env, (len(times) - lag) * dt, self.road_class, self.speed)
             self._key, self._lag = key, lag
