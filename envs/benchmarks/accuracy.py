@@ -37,15 +37,15 @@ own case so lift-off is exercised through both tyre laws)."""
 WITH_CONTACT = {**{k: v for k, v in ALL_EFFECTS.items() if k != "tire_liftoff"}, "tire_contact": {}}
 
 CASES = (
-    ("quarter_car (seed003)", "seed003_quarter_car", None),
-    ("in_wheel (seed003 S400)", "seed003_in_wheel_s400", None),
-    ("half_car (seed001 EV)", "seed001_ev", None),
-    ("quarter_car + all effects", "seed003_quarter_car", ALL_EFFECTS),
-    ("quarter_car + all, tire_contact", "seed003_quarter_car", WITH_CONTACT),
-    ("in_wheel + all but mounts", "seed003_in_wheel_s400",
+    ("quarter_car (seed003)", "carsim_class_a_quarter_car", None),
+    ("in_wheel (seed003 S400)", "carsim_class_a_in_wheel_s400", None),
+    ("half_car (seed001 EV)", "ford_ka_ev_half_car", None),
+    ("quarter_car + all effects", "carsim_class_a_quarter_car", ALL_EFFECTS),
+    ("quarter_car + all, tire_contact", "carsim_class_a_quarter_car", WITH_CONTACT),
+    ("in_wheel + all but mounts", "carsim_class_a_in_wheel_s400",
      {k: v for k, v in ALL_EFFECTS.items() if k != "mount_viscoelasticity"}),
     # Seed 001's wheels are 11 kg: hang 4 kg of each on the mount.
-    ("half_car + all effects", "seed001_ev",
+    ("half_car + all effects", "ford_ka_ev_half_car",
      {**ALL_EFFECTS, "mount_viscoelasticity": {"mounted_mass": 4.0}}),
 )
 

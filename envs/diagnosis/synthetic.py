@@ -165,7 +165,7 @@ def _plain(params) -> dict[str, float]:
 
 
 EXAMPLE_EFFECT = {"damper_asymmetry": {"rebound_damping": 4200.0, "compression_damping": 1300.0}}
-"""Effect hidden in the shipped example logs (seed003_quarter_car, damping 2388 N s/m)."""
+"""Effect hidden in the shipped example logs (carsim_class_a_quarter_car, damping 2388 N s/m)."""
 
 
 def write_examples(folder: str | Path, seed: int = 2024, duration: float = 20.0, dt: float = 0.005
@@ -177,7 +177,7 @@ def write_examples(folder: str | Path, seed: int = 2024, duration: float = 20.0,
     """
     from ..config import load_vehicle
 
-    nominal = load_vehicle("seed003_quarter_car")
+    nominal = load_vehicle("carsim_class_a_quarter_car")
     rng = np.random.default_rng(seed)
     car = TruthCar(nominal.params, Effects.from_mapping(EXAMPLE_EFFECT))
     paths = []
@@ -185,7 +185,7 @@ def write_examples(folder: str | Path, seed: int = 2024, duration: float = 20.0,
         exc = excitation(rng, duration, dt, float(rng.uniform(*speeds)), static_weight(nominal))
         measured, _ = measure(car, exc, rng)
         columns = {"road": exc.road, "force": exc.force, **measured}
-        manifest = {"vehicle": "seed003_quarter_car", "speed": exc.speed,
+        manifest = {"vehicle": "carsim_class_a_quarter_car", "speed": exc.speed,
                     "description": "synthetic test-bench log (suspension_gym.envs.diagnosis.synthetic."
                                    "write_examples); the damper is asymmetric, the manifest does not say so"}
         paths.append(write_log(Path(folder) / f"{name}.csv", exc.time, columns, manifest, digits=7))

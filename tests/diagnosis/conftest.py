@@ -11,7 +11,7 @@ from suspension_gym.envs.diagnosis import synthetic as syn
 
 @pytest.fixture(scope="session")
 def nominal():
-    return load_vehicle("seed003_quarter_car")
+    return load_vehicle("carsim_class_a_quarter_car")
 
 
 @pytest.fixture(scope="session")

@@ -27,7 +27,8 @@ def test_known_effects_are_not_candidates(nominal):
     assert "bump_stop" not in {c.name for c in cands} and "bump_stop" in skipped
 
 
-@pytest.mark.parametrize("vehicle", ["seed003_quarter_car", "seed001_ice", "seed003_in_wheel_s400"])
+@pytest.mark.parametrize("vehicle", ["carsim_class_a_quarter_car", "ford_ka_ice_half_car",
+                                     "carsim_class_a_in_wheel_s400"])
 def test_grid_values_apply_and_build(vehicle):
     nominal = load_vehicle(vehicle)
     cands, _ = build_candidates(nominal, np.linspace(-0.04, 0.04, 200), has_force=True)
@@ -54,7 +55,7 @@ def test_grid_values_apply_and_build(vehicle):
 
 
 def test_half_car_parameter_error_scales_both_axles():
-    nominal = load_vehicle("seed001_ice")
+    nominal = load_vehicle("ford_ka_ice_half_car")
     cands, _ = build_candidates(nominal, np.zeros(10), has_force=True)
     cand = next(c for c in cands if c.name == "unsprung_mass_error")
     p = nominal.params

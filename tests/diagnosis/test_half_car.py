@@ -30,11 +30,11 @@ def _logs(folder, vehicle, truth, seed):
 
 
 def test_half_car_log_and_damping_error(tmp_path):
-    nominal = load_vehicle("seed001_ice")
+    nominal = load_vehicle("ford_ka_ice_half_car")
     p = nominal.params
     stiffer = p.replace(front_damping=1.3 * p.front_damping, rear_damping=1.3 * p.rear_damping)
     truth = nominal.replace(params=stiffer)
-    fit, hold = _logs(tmp_path, "seed001_ice", truth, seed=5)
+    fit, hold = _logs(tmp_path, "ford_ka_ice_half_car", truth, seed=5)
     log = read_log(fit)
     assert log.road.shape[1] == 2 and log.channels == CHANNELS
     diag = diagnose_files([fit], [hold], DiagnosisSettings(candidates=("damping_error", "sprung_mass_error")),

@@ -85,7 +85,8 @@ def test_declared_units_are_converted(tmp_path):
 
 def test_vehicle_by_name_and_known_effects(tmp_path):
     t, cols = _columns()
-    man = {"vehicle": "seed003_quarter_car", "effects": {"bump_stop": {"clearance": 0.05, "stiffness": 1e5}}}
+    man = {"vehicle": "carsim_class_a_quarter_car",
+           "effects": {"bump_stop": {"clearance": 0.05, "stiffness": 1e5}}}
     path = write_log(tmp_path / "a.csv", t, cols, man)
     log = read_log(path)
     assert log.vehicle.params.sprung_mass == 187.5
