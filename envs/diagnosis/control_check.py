@@ -75,6 +75,12 @@ HALF_TRUTH_SIGNALS = {
     **{f"actuator_{e}_force": f"actuator_force_{e}" for e in ("front", "rear")},
 }
 """Model state -> truth signal of :func:`.truth_family.simulate_half`'s closed loop."""
+MOUNT_STATES = {"motor": "wheel_disp", "motor_rate": "wheel_vel", "mount_branch_deflection": None} | {
+    k: v for e in ("front", "rear") for k, v in ((f"motor_{e}", f"wheel_disp_{e}"),
+                                                 (f"motor_{e}_rate", f"wheel_vel_{e}"),
+                                                 (f"mount_{e}_branch_deflection", None))}
+"""A fitted mount's states (the controller cannot measure a rubber mount's inner motion): the
+mounted mass is taken to move with the wheel, the branch relaxed (``None``: 0)."""
 
 
 class Diverged(RuntimeError):
@@ -228,6 +234,9 @@ class TruthController:
                 self._source.append(("filter", ctrl.comfort.index(head) * nf + int(idx)))
             elif name in table:
                 self._source.append(("signal", table[name]))
+            elif name in MOUNT_STATES:
+                ref = MOUNT_STATES[name]
+                self._source.append(("signal", ref) if ref else ("zero", None))
             else:
                 raise ValueError(f"the truth has no signal for model state {name!r}")
         self._disp = [v for v in table.values() if "_disp" in v]
@@ -244,7 +253,8 @@ class TruthController:
         z, nf = np.asarray(z), self.A.shape[0]
         self.a_w.append([float(self.C @ z[j * nf:(j + 1) * nf] + self.D * signals[s])
                          for j, s in enumerate(self._inputs)])
-        x = np.array([z[ref] if kind == "filter" else signals[ref] for kind, ref in self._source])
+        x = np.array([z[ref] if kind == "filter" else signals[ref] if kind == "signal" else 0.0
+                      for kind, ref in self._source])
         u = self.ctrl.force(x, [signals[r] for r in self._roads]) / self.ctrl.gain
         return u.tolist() if len(self.ctrl.corners) == 2 else float(u[0])
 

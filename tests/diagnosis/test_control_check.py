@@ -108,6 +108,12 @@ def test_half_car_truth_closed_loop_matches_the_project_simulator():
     lagged = cc.design(half.with_effects({"actuator_lag": {"time_constant": 0.01}}))
     assert cc.TruthController(lagged)._source[12:14] == [("signal", "actuator_force_front"),
                                                          ("signal", "actuator_force_rear")]
+    # A fitted mount: its mass moves with the wheel in the controller's view, its branch relaxed.
+    mount = {"mount_viscoelasticity": {"mounted_mass": 1.1, "mount": {"alpha": 0.18}}}
+    mounted = cc.design(half.with_effects(mount))
+    source = dict(zip(mounted.states, cc.TruthController(mounted)._source))
+    assert source["motor_front"] == ("signal", "wheel_disp_front")
+    assert source["mount_rear_branch_deflection"] == ("zero", None)
 
 
 def test_benchmark_control_check_column_on_a_resumed_case(tmp_path, monkeypatch):
