@@ -186,7 +186,7 @@ def test_one_model_registry_and_one_list_of_strut_dampers():
 
     missing = sorted(set(PARAMS_BY_MODEL) - set(BUILDERS))
     assert not missing, f"models without a builder in physics.models.BUILDERS: {missing}"
-    for name, (cls, builder) in BUILDERS.items():
+    for name, (cls, _builder) in BUILDERS.items():
         assert PARAMS_BY_MODEL[name] is cls and cls.model == name
     for vname in list_vehicles():
         vehicle = load_vehicle(vname)
