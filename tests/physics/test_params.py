@@ -71,8 +71,8 @@ def test_effect_mapping_rejects_unknown_names_listing_valid_ones():
 
 def test_every_shipped_vehicle_loads_builds_and_cites_its_source():
     names = list_vehicles()
-    assert {"ford_ka_ice_half_car", "ford_ka_ev_half_car", "in_wheel_ev_quarter_car", "carsim_class_a_quarter_car",
-            "carsim_class_a_in_wheel_s400"} <= set(names)
+    assert {"ford_ka_ice_half_car", "ford_ka_ev_half_car", "in_wheel_ev_quarter_car",
+            "carsim_class_a_quarter_car", "carsim_class_a_in_wheel_s400"} <= set(names)
     for name in names:
         v = load_vehicle(name)
         assert v.source, name

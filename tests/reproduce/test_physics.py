@@ -130,7 +130,8 @@ def test_rigid_wheel_envelope_of_a_step():
 def test_seed000_contact_is_unilateral_and_static_load_consistent():
     from suspension_gym.envs.config import load_vehicle
 
-    for name, mass in (("fiat_panda_rear_quarter_car", 214.6), ("fiat_panda_rear_in_wheel_motor_quarter_car", 250.6)):
+    for name, mass in (("fiat_panda_rear_quarter_car", 214.6),
+                       ("fiat_panda_rear_in_wheel_motor_quarter_car", 250.6)):
         v = load_vehicle(name)
         model = v.build()
         assert model.static_tire_loads[0] == pytest.approx(mass * GRAVITY)
