@@ -131,8 +131,8 @@ class Attributor:
         self.progress = progress
         self.evaluations = 0
         self.base: list[Term] = []
-        """Terms applied under every explanation and not fitted by it: the measurement-chain
-        model (:func:`.candidates.measurement_candidate`) once the data ask for it."""
+        """Terms applied under every explanation and not fitted by it: the measurement chain
+        (:func:`.candidates.measurement_candidate`) once the selection has chosen it."""
 
     # --- building blocks -------------------------------------------------------------
     def compose(self, terms: list[Term]) -> Variant:

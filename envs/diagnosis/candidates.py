@@ -68,11 +68,6 @@ STIFF_MARGIN = 1.5
 """A local fit sizes its RK4 step for parameters this much stiffer than its start."""
 CONFLICTS = {frozenset(("damper_asymmetry", "damping_error"))}
 """Pairs that cannot be told apart: an asymmetric damper replaces the linear damping."""
-def is_sensor(name: str) -> bool:
-    """Whether ``name`` is a per-channel sensor candidate."""
-    return name.split(".", 1)[0] in SENSOR_KINDS
-
-
 @dataclass(frozen=True)
 class ParamSpec:
     """One free parameter: catalogue name, SI bounds and coarse starting grid."""

@@ -19,6 +19,7 @@ offset (an accelerometer that includes gravity) act on the logged inputs and out
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -68,14 +69,12 @@ class Variant:
         return self.replace(sensors=(*rest, (channel, g, b)))
 
     def replace(self, **changes) -> Variant:
-        fields = {"vehicle": self.vehicle, "gain": self.gain, "delay": self.delay, "sensors": self.sensors,
-                  "output_delay": self.output_delay, "output_cutoff": self.output_cutoff}
-        fields.update(changes)
-        return Variant(**fields)
+        return dataclasses.replace(self, **changes)
 
     @property
     def key(self) -> str:
-        """Cache key of the replay (sensors excluded: they act after it)."""
+        """Key of what the vehicle replay depends on (sensor and measurement-chain maps act on its
+        outputs and are excluded)."""
         return repr((self.vehicle.model, self.vehicle.params, self.vehicle.effects.to_mapping(),
                      float(self.gain), float(self.delay)))
 
