@@ -127,6 +127,39 @@ QuarterCar-v0-limits:
   eval_episodes: 16
   checkpoint_freq: 50000
 
+# In-wheel-motor agent: the seed 003 quarter car with the Elaphe S400 motor on rubber mounts
+# (InWheelQuarterCar-v0 defaults, vehicle carsim_class_a_in_wheel_s400, 10 states). Full-state
+# agent as for QuarterCar-v0: the same sensors plus every state (chassis, arm, motor, wheel,
+# the two mount branches, Wk filter and road: what the LQR feeds back); the hyperparameters
+# are QuarterCar-v0's, the plant is linear and the LQR is again the bound without preview.
+suspension_gym/InWheelQuarterCar-v0:
+  n_timesteps: 200000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    full_state: true
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+    # Training roads are class C only (as for QuarterCar-v0: the hidden class scales the
+    # cost-to-go, not the optimal gain). Evaluation is on the defaults (B and C).
+    road: {iso_classes: [C]}
+  learning_rate: lin_0.001
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  # A linear actor (the LQR is linear in these signals) and a small critic learn fastest.
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
+  eval_freq: 10000
+  eval_episodes: 16
+  checkpoint_freq: 50000
+
 # Half-car agents: the Ford Ka half car. HalfCar-v0's default vehicle is the EV conversion
 # (ford_ka_ev_half_car); HalfCar-v0-ice trains the unconverted car for the comparison. Observations:
 # the seat, body, wheel, strut and tyre sensors plus the full state.

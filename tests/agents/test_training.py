@@ -32,6 +32,24 @@ def test_shipped_hyperparameters_validate(algo):
         assert hp["env"].startswith("suspension_gym/")
 
 
+@pytest.mark.parametrize("algo", ALGOS)
+def test_in_wheel_hyperparameters_build_their_training_and_evaluation_envs(algo):
+    from suspension_gym.agents.envtools import make_env, merge_kwargs
+
+    env_id = "suspension_gym/InWheelQuarterCar-v0"
+    hp = load_hyperparams(algo, env_id)
+    assert hp["env"] == env_id
+    for kwargs in (hp["env_kwargs"], merge_kwargs(hp["env_kwargs"], hp.get("train_env_kwargs"))):
+        env = make_env(env_id, 2, **kwargs)
+        obs, _ = env.reset(seed=0)
+        names = env.observation_names
+        # Full state: the motor and both rubber-mount branches are observed (what the LQR uses).
+        assert {"x_motor", "x_motor_rate", "x_lower_mount_branch_deflection", "road"} <= set(names)
+        assert obs.shape == (2, len(names)) and np.all(np.isfinite(obs))
+        env.step(np.zeros((2, 1), dtype=np.float32))
+        env.close()
+
+
 def test_unknown_hyperparameter_is_rejected():
     with pytest.raises(ValueError, match="learnin_rate"):
         validate("sac", {"learnin_rate": 1e-3})
