@@ -11,6 +11,7 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 from gymnasium.wrappers import TimeLimit
 
+from .action_space import ActionBox
 from .config import EnvDefaults, parse_options
 from .core import BatchedSuspension, StepResult
 from .episode_roads import EpisodeRoad
@@ -53,7 +54,7 @@ def check_render_mode(render_mode: str | None) -> None:
 def spaces_of(core: BatchedSuspension) -> tuple[spaces.Box, spaces.Box]:
     """(action space, observation space) of one vehicle."""
     lay = core.layout
-    action = spaces.Box(-1.0, 1.0, shape=(core.na,), dtype=np.float32)
+    action = ActionBox(-1.0, 1.0, shape=(core.na,), dtype=np.float32)
     observation = spaces.Box(lay.obs_low, lay.obs_high, dtype=np.float32)
     return action, observation
 

@@ -25,6 +25,7 @@ import numpy as np
 from .assembly import assemble, make_simulator, randomized_vehicle
 from .config import EnvDefaults, EnvOptions
 from .episode_roads import GRID, EpisodeRoad, EpisodeRoads
+from .episode_sums import EpisodeSums
 from .layout import build_layout
 from .plant import LinearPlant, SimulatorPlant, equilibrium_map, initial_block, matmul_columns
 from .records import EpisodeRecords
@@ -107,6 +108,10 @@ class BatchedSuspension:
         self.records = EpisodeRecords(lay, n, self.T)
         self.trec = self.records.rows
         """Rows of the per-tick rings (records, sensor noise): one episode and its autoreset."""
+        # A batch keeps running sums, so an episode end costs O(1) (scattered early ends would
+        # otherwise gather whole records); a single env computes them from its records at the
+        # end, one pass an episode instead of a few operations every step.
+        self.sums = EpisodeSums(lay, asm.comfort_outputs, asm.corners, n) if n > 1 else None
         self.tick = 0
         self.first_tick = np.zeros(n, dtype=np.int64)
         self.end_tick = np.zeros(n, dtype=np.int64)
@@ -198,6 +203,8 @@ class BatchedSuspension:
         self.end_tick[cols] = first_tick + (self.T if steps is None else min(self.T, steps))
         self._next_end = int(self.end_tick.min())
         self.clipped[cols] = 0
+        if self.sums is not None:
+            self.sums.clear(cols)
         if self._prev.size:
             # Distances in channel-0 samples (the front road, one every q0 physics steps).
             dist = np.where(self._prev_timed[:, None], self._prev[:, None] * speeds[None, :],
@@ -280,7 +287,10 @@ class BatchedSuspension:
         t = self.tick
         out = self._integrate(self._actuator_input(a), t)
         quad, hit = self._cost_terms(out)
-        self.records.write(t, out[self.layout.rec])
+        rec = out[self.layout.rec]
+        self.records.write(t, rec)
+        if self.sums is not None:
+            self.sums.add(rec)
         self.tick = t + 1
         terminated, truncated, penalties = self._terminate(out, hit, t + 1)
         reward = quad[-1] if penalties is None else quad[-1] + penalties["liftoff"] + penalties["termination"]
@@ -381,8 +391,14 @@ class BatchedSuspension:
         if not ended.any():
             return None, None
         idx = np.flatnonzero(ended)
-        return self.records.metrics(idx, self.first_tick[idx], self.tick, self.asm,
-                                    self.static_loads, self.dt, self.clipped), idx
+        return self._metrics(idx), idx
+
+    def _metrics(self, idx: np.ndarray) -> dict[str, np.ndarray]:
+        if self.sums is not None:
+            return self.sums.metrics(idx, self.tick - self.first_tick[idx], self.static_loads[:, idx],
+                                     self.dt, self.clipped[idx])
+        return self.records.metrics(idx, self.first_tick[idx], self.tick, self.asm, self.static_loads,
+                                    self.dt, self.clipped)
 
     def episode_metrics(self, i: int) -> dict[str, float]:
         """Metrics of vehicle ``i``'s current episode over the steps taken so far (those of the
@@ -391,9 +407,7 @@ class BatchedSuspension:
             raise ValueError("no episode yet: call reset() first")
         if self.tick == self.first_tick[i]:
             raise ValueError("no step taken in this episode yet: the metrics need at least one")
-        idx = np.array([i])
-        m = self.records.metrics(idx, self.first_tick[idx], self.tick, self.asm, self.static_loads,
-                                 self.dt, self.clipped)
+        m = self._metrics(np.array([i]))
         return {k: float(v[0]) for k, v in m.items()}
 
     def signals(self, cols) -> dict[str, np.ndarray]:

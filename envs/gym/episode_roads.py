@@ -132,7 +132,7 @@ class EpisodeRoads:
             cls = cfg.iso_classes[int(rng.integers(len(cfg.iso_classes)))] if len(
                 cfg.iso_classes) > 1 else cfg.iso_classes[0]
         lo, hi = cfg.speed
-        speed = float(rng.uniform(lo, hi)) if hi > lo else lo
+        speed = _uniform(rng, lo, hi) if hi > lo else lo
         state, ph = None, None
         if cls is not None:
             bits = rng.bit_generator
@@ -157,9 +157,9 @@ class EpisodeRoads:
         obstacle = None
         if cfg.obstacle_probability > 0 and rng.random() < cfg.obstacle_probability:
             kind = cfg.obstacle_types[int(rng.integers(len(cfg.obstacle_types)))]
-            params = [(k, float(rng.uniform(*r))) for k, r in OBSTACLE_RANGES[kind].items()]
+            params = [(k, _uniform(rng, *r)) for k, r in OBSTACLE_RANGES[kind].items()]
             distance = speed * (self.samples - self.lookahead - 1) * self.h
-            params.append(("position", float(rng.uniform(0.2, 0.8)) * distance))
+            params.append(("position", _uniform(rng, 0.2, 0.8) * distance))
             obstacle = (kind, tuple(params))
         return EpisodeDraw(cls, speed, state, obstacle), ph
 
@@ -325,6 +325,12 @@ def _phasors(u: np.ndarray, amp: np.ndarray) -> np.ndarray:
     t *= 2.0
     np.multiply(t, d, out=out.imag)
     return out
+
+
+def _uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
+    """``float(rng.uniform(lo, hi))``, bit for bit (numpy computes ``lo + (hi - lo) u``), without
+    the argument handling that makes a scalar ``uniform`` cost 4x a ``random()``."""
+    return lo + (hi - lo) * rng.random()
 
 
 def _band(dn: float, n_fft: int) -> tuple[int, int]:

@@ -107,30 +107,39 @@ class RoadRing:
         steps = (J - 1) // (w - 1) + 1
         if steps > self.slots:
             raise ValueError(f"{J} samples of channel {channel} do not fit the ring")
-        # One gather builds the windows already in the ring's (step, vehicle, sample) order:
-        # a contiguous block per step for a run of vehicles (numpy copies short inner rows of
-        # a strided view, 6 samples a step, several times slower).
-        stage = np.take(samples.reshape(-1), self._window_index(m, J, w, steps), mode="clip")
         s0 = tick0 % self.slots
         first = min(steps, self.slots - s0)
         if isinstance(cols, slice):
+            # A run of vehicles (they reset together): one gather builds the windows already
+            # in the ring's (step, vehicle, sample) order, a contiguous block per step (numpy
+            # copies short inner rows of a strided view, 6 samples a step, several times slower).
+            stage = np.take(samples.reshape(-1), self._block_index(m, J, w, steps))
             data[s0:s0 + first, cols] = stage[:first]
             if first < steps:
                 data[:steps - first, cols] = stage[first:]
             return
+        # Scattered vehicles: (vehicle, step, sample) windows from one index that depends on
+        # the record's length only (the count of vehicles varies from step to step).
+        stage = np.take(samples, self._window_index(J, w, steps), axis=1)
         for k, i in enumerate(cols):
-            data[s0:s0 + first, int(i)] = stage[:first, k]
+            data[s0:s0 + first, int(i)] = stage[k, :first]
             if first < steps:
-                data[:steps - first, int(i)] = stage[first:, k]
+                data[:steps - first, int(i)] = stage[k, first:]
 
-    def _window_index(self, m: int, J: int, w: int, steps: int) -> np.ndarray:
+    def _window_index(self, J: int, w: int, steps: int) -> np.ndarray:
+        """(steps, w) sample indices of the windows of a J-sample record (cached per shape)."""
+        return self._cached((J, w), lambda: np.minimum(
+            np.arange(steps)[:, None] * (w - 1) + np.arange(w)[None, :], J - 1).astype(np.intp))
+
+    def _block_index(self, m: int, J: int, w: int, steps: int) -> np.ndarray:
         """Flat indices into (m, J) samples of the (steps, m, w) windows (cached per shape)."""
-        key = (m, J, w)
+        return self._cached((m, J, w), lambda: (np.arange(m)[None, :, None] * J + self._window_index(
+            J, w, steps)[:, None, :]).astype(np.intp))
+
+    def _cached(self, key: tuple[int, ...], build) -> np.ndarray:
         idx = self._index_cache.get(key)
         if idx is None:
-            j = np.minimum(np.arange(steps)[:, None] * (w - 1) + np.arange(w)[None, :], J - 1)
-            idx = (np.arange(m)[None, :, None] * J + j[:, None, :]).astype(np.intp)
             if len(self._index_cache) > 8:
                 self._index_cache.clear()
-            self._index_cache[key] = idx
+            idx = self._index_cache[key] = build()
         return idx

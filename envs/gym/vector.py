@@ -17,6 +17,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from .action_space import ActionBox
 from .base import CoreDescription, check_render_mode, spaces_of
 from .config import EnvDefaults, parse_options
 from .core import BatchedSuspension, StepResult
@@ -59,7 +60,7 @@ class SuspensionVectorEnv(CoreDescription, VectorEnv):
         self.autoreset_mode = mode
         self.core = BatchedSuspension(self.defaults, options, num_envs, render=render_mode is not None)
         self.single_action_space, self.single_observation_space = spaces_of(self.core)
-        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.action_space = ActionBox.like(batch_space(self.single_action_space, num_envs))
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / options.dt),
                          "autoreset_mode": mode}

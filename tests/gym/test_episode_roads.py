@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from suspension_gym.envs.gym.config import RoadConfig
-from suspension_gym.envs.gym.episode_roads import GRID, EpisodeRoads, _evaluate, _phasors
+from suspension_gym.envs.gym.episode_roads import GRID, EpisodeRoads, _evaluate, _phasors, _uniform
 from suspension_gym.envs.gym.plant import road_reduction
 from suspension_gym.envs.gym.road_ring import RoadRing
 from suspension_gym.envs.roads import CosineBump, Step, iso8608_road
@@ -192,3 +192,13 @@ def test_phasors_equal_cos_and_sin_to_rounding():
     # libm's own error is about an ulp of the amplitude; these stay within a few.
     assert np.all(np.abs(z.real - amp * np.cos(2 * np.pi * u)) <= 2e-15 * amp)
     assert np.all(np.abs(z.imag - amp * np.sin(2 * np.pi * u)) <= 2e-15 * amp)
+
+
+def test_scalar_uniform_draws_are_numpys_bit_for_bit():
+    """The episode's speed and obstacle draws skip ``Generator.uniform``'s argument handling
+    but must consume and return exactly what it does (seeded episodes stay as they were)."""
+    a, b = np.random.default_rng(7), np.random.default_rng(7)
+    for lo, hi in [(10.0, 30.0), (0.2, 0.8), (0, 3), (-1e-3, 5e4), (0.05, 0.050001)]:
+        for _ in range(50):
+            assert _uniform(a, lo, hi) == float(b.uniform(lo, hi))
+    assert a.bit_generator.state == b.bit_generator.state

@@ -1,0 +1,60 @@
+"""A batch's running episode sums give the metrics the records give (comfort module)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from .conftest import Tracker
+
+QC, HC = "suspension_gym/QuarterCar-v0", "suspension_gym/HalfCar-v0"
+
+
+@pytest.mark.parametrize(("env_id", "kw"), [
+    (HC, {}),  # two comfort signals, two corners
+    (QC, {"domain_randomization": {"sprung_mass": (150.0, 400.0)}}),  # own static loads
+])
+def test_running_sums_equal_the_records_metrics_at_scattered_ends(env_id, kw):
+    n = 12
+    env = gym.make_vec(env_id, num_envs=n, episode_length=0.6, max_episode_steps=60, **kw)
+    core = env.unwrapped.core
+    assert core.sums is not None
+    env.reset(seed=2)
+    rng = np.random.default_rng(0)
+    held = rng.choice([-1.0, 1.0], size=(n, core.na))  # biased policies: early, scattered ends
+    tracker, ends, lengths = Tracker(), 0, set()
+    for t in range(150):
+        action = held if t % 3 else rng.uniform(-1, 1, (n, core.na))
+        ended_before = core.tick
+        res = core.step(action)
+        if res.ended is not None:
+            idx = res.ended
+            expect = core.records.metrics(idx, core.first_tick[idx], core.tick, core.asm,
+                                          core.static_loads, core.dt, core.clipped)
+            assert list(res.metrics) == list(expect)
+            for key in expect:
+                tracker.add(res.metrics[key], expect[key], key)
+            ends += idx.size
+            lengths.update((ended_before + 1 - core.first_tick[idx]).tolist())
+            core.reset(idx, [np.random.default_rng(int(i) + 100 * t) for i in idx], core.tick)
+    assert ends >= n and len(lengths) >= 3, (ends, lengths)
+    tracker.check(1e-12)
+
+
+def test_mid_episode_metrics_of_a_batch_equal_the_records():
+    env = gym.make_vec(HC, num_envs=3)
+    core = env.unwrapped.core
+    env.reset(seed=1)
+    for _ in range(37):
+        env.step(np.full((3, core.na), 0.3))
+    tracker = Tracker()
+    for i in range(3):
+        got = core.episode_metrics(i)
+        idx = np.array([i])
+        expect = core.records.metrics(idx, core.first_tick[idx], core.tick, core.asm,
+                                      core.static_loads, core.dt, core.clipped)
+        for key, v in expect.items():
+            tracker.add(got[key], v[0], key)
+        assert got["episode_steps"] == 37
+    tracker.check(1e-12)
