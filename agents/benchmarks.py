@@ -16,6 +16,8 @@ limits        QuarterCar-v0 + actuator_limits, bump_stop,    agent reward > clip
 halfcar_ice   HalfCar-v0, vehicle ford_ka_ice_half_car       rear-seat a_w below passive
 halfcar_ev    HalfCar-v0, vehicle ford_ka_ev_half_car        share of the EV comfort loss
                                                              recovered
+in_wheel      InWheelQuarterCar-v0 defaults (seed 003 S400   >= 90 % of LQR's reward gain
+              motor on rubber mounts), full-state agent
 ============  =============================================  ==============================
 
 ``--train`` trains the agents (the same code as ``suspension-gym train``) into
@@ -43,6 +45,7 @@ EXPERIMENTS: dict[str, str] = {
     "limits": "QuarterCar-v0-limits",
     "halfcar_ice": "HalfCar-v0-ice",
     "halfcar_ev": "suspension_gym/HalfCar-v0",
+    "in_wheel": "suspension_gym/InWheelQuarterCar-v0",
 }
 """Experiment name -> key in configs/agents/sac.yaml."""
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
