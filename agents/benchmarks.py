@@ -18,6 +18,10 @@ halfcar_ev    HalfCar-v0, vehicle ford_ka_ev_half_car        share of the EV com
                                                              recovered
 in_wheel      InWheelQuarterCar-v0 defaults (seed 003 S400   >= 90 % of LQR's reward gain
               motor on rubber mounts), full-state agent
+preview       QuarterCarPreview-v0 defaults (0.25 s road     >= 90 % of lqr-preview's reward
+              preview through its noisy, late sensor),       gain; a_w >= 35 % below the
+              full-state agent                               reward-optimal passive damper
+                                                             at no worse tyre load
 ============  =============================================  ==============================
 
 ``--train`` trains the agents (the same code as ``suspension-gym train``) into
@@ -46,6 +50,7 @@ EXPERIMENTS: dict[str, str] = {
     "halfcar_ice": "HalfCar-v0-ice",
     "halfcar_ev": "suspension_gym/HalfCar-v0",
     "in_wheel": "suspension_gym/InWheelQuarterCar-v0",
+    "preview": "suspension_gym/QuarterCarPreview-v0",
 }
 """Experiment name -> key in configs/agents/sac.yaml."""
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
@@ -104,6 +109,8 @@ def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 
         run_dir = shipped if (shipped / "model.zip").is_file() else run_dir
     task_kwargs = {k: v for k, v in kwargs.items() if k not in ("observations", "full_state")}
     baselines = NONLINEAR_BASELINES if "effects" in task_kwargs else BASELINES
+    if name == "preview":
+        baselines = (*baselines, "lqr-preview")
     policies = make_policies(",".join(baselines), env_id, task_kwargs)
     record: dict[str, Any] = {"env_id": env_id, "env_kwargs": task_kwargs, "n_test": n_test, "policies": {}}
     if (run_dir / "model.zip").is_file():
@@ -194,6 +201,10 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
         gain = r["lqr"] - r["passive"]
         c = {"lqr_gain_recovered": (r[agent] - r["passive"]) / gain if gain else float("nan"),
              "reward_minus_lqr": r[agent] - r["lqr"]}
+        if "lqr-preview" in r:
+            preview_gain = r["lqr-preview"] - r["passive"]
+            c["lqr_preview_gain_recovered"] = (r[agent] - r["passive"]) / preview_gain
+            c["reward_minus_lqr_preview"] = r[agent] - r["lqr-preview"]
         paired = _paired(rec, agent, "lqr")
         if paired is not None:
             # Same test episodes for both: the per-episode difference removes the road-to-road

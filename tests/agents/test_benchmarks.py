@@ -83,3 +83,32 @@ def test_scores_the_shipped_quarter_agent(tmp_path):
     assert np.isfinite(rec["claims"]["agent"]["lqr_gain_recovered"])
     assert rec["frontier_gains"]["env_effort"]["reward_optimal_passive"]["gain"] < 0
     assert (tmp_path / "benchmark.md").is_file()
+
+
+def test_preview_claim_is_the_share_of_the_preview_lqr_gain():
+    rec = _record({"passive": -1000.0, "lqr": -800.0, "lqr-preview": -600.0, "agent": -640.0},
+                  {"passive": 2.0, "lqr": 1.4, "lqr-preview": 1.0, "agent": 1.1},
+                  {"passive": 0.25, "lqr": 0.24, "lqr-preview": 0.2, "agent": 0.21})
+    c = benchmarks.claims("preview", rec)["agent"]
+    assert c["lqr_preview_gain_recovered"] == pytest.approx(0.9)
+    assert c["reward_minus_lqr_preview"] == pytest.approx(-40.0)
+    assert c["lqr_gain_recovered"] == pytest.approx(1.8)  # beyond the no-preview bound
+    assert "lqr_preview_gain_recovered" not in benchmarks.claims("quarter", _record(
+        {"passive": -2.0, "lqr": -1.0, "agent": -1.0}, {p: 1 for p in ("passive", "lqr", "agent")},
+        {p: 1 for p in ("passive", "lqr", "agent")}))["agent"]
+
+
+def test_preview_sensitivity_shares_are_of_the_ideal_sensors_gain():
+    from suspension_gym.agents import preview_sensitivity as ps
+
+    def row(passive, lqr_p, agent):
+        return {"policies": {n: {"reward": _stat(v)} for n, v in
+                             (("passive", passive), ("lqr-preview", lqr_p), ("agent", agent))}}
+
+    res = {"env_id": ps.ENV_ID, "n_test": 4, "rows": {"ideal": row(-1000.0, -400.0, -500.0),
+                                                      "noisy": row(-900.0, -700.0, -550.0)}}
+    ps.add_shares(res["rows"])
+    assert res["rows"]["ideal"]["policies"]["lqr-preview"]["share_of_ideal_preview_gain"] == 1.0
+    text = ps.markdown(res)
+    # shares over the row's own passive car (-900), of the ideal row's gain (600)
+    assert "| noisy | -900.0 ±1.0 | -700.0 ±1.0 (33.3 %) | -550.0 ±1.0 (58.3 %) |" in text
