@@ -186,6 +186,8 @@ class Candidate:
         vehicle = variant.vehicle
         if self.kind == "gain":
             return variant.replace(gain=variant.gain * values["gain"])
+        if self.name == SAMPLED_INPUTS:
+            return variant.replace(sampled_inputs=True)
         if self.kind == "chain":
             rep = self.report(values, nominal)
             cutoff = rep["cutoff"] if rep["cutoff"] < self.specs[1].upper * (1 - 1e-6) else math.inf
@@ -340,6 +342,8 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
 
 MEASUREMENT_DELAY = "measurement_delay"
 """Name of the measurement-chain candidate (every output late by one delay)."""
+SAMPLED_INPUTS = "sampled_inputs"
+"""Name of the input-side measurement-chain candidate (inputs measured, not issued)."""
 
 
 def measurement_candidate(dt: float) -> Candidate:
@@ -353,6 +357,19 @@ def measurement_candidate(dt: float) -> Candidate:
     return Candidate(MEASUREMENT_DELAY, "chain", (
         ParamSpec("delay", 1e-4, 0.1, (1e-4, 0.003), "s", floor_is_zero=True),
         ParamSpec("cutoff", 0.1 * fs, 20 * fs, (0.3 * fs, 20 * fs), "Hz", hard=(False, True))))
+
+
+def sampled_inputs_candidate() -> Candidate:
+    """The logged road and force are samples of band-limited signals, measured through the same
+    acquisition (anti-alias filter, sampling instants) as the outputs, not a held digital command
+    and a piecewise-linear road (:mod:`.reconstruction`). No parameters: it is a reading of the
+    log, decided on the holdout like any candidate and reported with the measurement chain."""
+    return Candidate(SAMPLED_INPUTS, "chain")
+
+
+def chain_candidates(dt: float) -> list[Candidate]:
+    """The measurement-chain candidates: output delay and cut-off, and sampled inputs."""
+    return [measurement_candidate(dt), sampled_inputs_candidate()]
 
 
 def conflicts(a: str, b: str) -> bool:

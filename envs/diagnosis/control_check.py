@@ -306,7 +306,9 @@ def control_check(truth: QuarterTruth | HalfTruth, nominal: Vehicle, variant: Va
     augmented = variant.augmented_vehicle()
     a = design(nominal)
     runs = [("nominal", a, nominal)]
-    if variant.key != Variant(nominal).key:  # else (nothing selected) the augmented row is the nominal one
+    # Nothing selected (the measurement chain's reading of the logs is no car change): the
+    # augmented row is the nominal one.
+    if variant.replace(sampled_inputs=False).key != Variant(nominal).key:
         runs.append(("augmented", design(augmented, variant.gain, reference=a, name="augmented"), augmented))
     out: dict[str, Any] = {}
     for label, ctrl, model in runs:

@@ -62,7 +62,7 @@ class LogSet:
     def predict_variant(self, variant: Variant, mode: str = "auto", max_step: float | None = None) -> Replay:
         """Replay of a :class:`Variant`: input maps in the replay, sensor maps on its channels."""
         replay = self.replayer.run(variant.vehicle, gain=variant.gain, mode=mode, max_step=max_step,
-                                   delay=variant.delay)
+                                   delay=variant.delay, sampled=variant.sampled_inputs)
         chain = variant.output_delay > 0 or math.isfinite(variant.output_cutoff)
         if not variant.sensors and not chain:
             return replay

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..config import Vehicle
 from .attribution import Attributor, Scored, SelectionRules
-from .candidates import CANDIDATE_NAMES, SENSOR_KINDS, build_candidates, measurement_candidate
+from .candidates import CANDIDATE_NAMES, SENSOR_KINDS, build_candidates, chain_candidates
 from .dataset import LogSet
 from .gap import gap_dict, noise_floor
 from .localize import bands, regimes, windows
@@ -40,8 +40,9 @@ class DiagnosisSettings:
     warmup: float = 1.5
     """Lead-in of each segment [s]."""
     candidates: tuple[str, ...] | None = None
-    """Candidates to try (default: all that apply, the measurement chain ``measurement_delay``
-    included; a restricted list includes the chain only when it names it)."""
+    """Candidates to try (default: all that apply, the measurement chain's ``measurement_delay``
+    and ``sampled_inputs`` included; a restricted list includes a chain candidate only when it
+    names it)."""
     rules: SelectionRules = field(default_factory=SelectionRules)
     """Selection thresholds."""
 
@@ -75,8 +76,8 @@ class Diagnosis:
     evaluations: int = 0
     """Replays run by the attribution."""
     chain: Scored | None = None
-    """The measurement chain (output delay, anti-alias cut-off) when the selection needs it; its
-    holdout figures are those of the whole selected explanation."""
+    """The measurement chain (output delay and anti-alias cut-off, sampled inputs) when the
+    selection needs it; its holdout figures are those of the whole selected explanation."""
 
 
 def load_logs(fit_paths: list[str | os.PathLike], holdout_paths: list[str | os.PathLike]
@@ -129,21 +130,21 @@ def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
     has_force = all(log.has_force and np.any(log.force != 0) for log in fit_logs)
     dt = float(np.median([log.dt for log in fit_logs]))
     cands, skipped = build_candidates(nominal, deflection, has_force, channels=dict(fit.scale), dt=dt)
-    chain_candidate = measurement_candidate(dt)
+    chain = chain_candidates(dt)
     if settings.candidates is not None:
         wanted = set(settings.candidates)
         # "sensor_gain" / "sensor_offset" select that sensor candidate of every channel.
-        known = {c.name for c in cands} | set(skipped) | set(SENSOR_KINDS) | {chain_candidate.name}
+        chain_names = [c.name for c in chain]
+        known = {c.name for c in cands} | set(skipped) | set(SENSOR_KINDS) | set(chain_names)
         unknown = sorted(wanted - known)
         if unknown:
             raise ValueError(f"unknown candidate(s) {unknown}; valid: "
-                             f"{', '.join([*CANDIDATE_NAMES, *SENSOR_KINDS, chain_candidate.name])}")
+                             f"{', '.join([*CANDIDATE_NAMES, *SENSOR_KINDS, *chain_names])}")
         cands = [c for c in cands if c.name in wanted or c.name.split(".", 1)[0] in wanted]
-        if chain_candidate.name not in wanted:
-            chain_candidate = None
+        chain = [c for c in chain if c.name in wanted]
     with tqdm(total=None, desc="diagnose", unit="fit", disable=not progress, leave=False) as bar:
         attributor = Attributor(nominal, fit, hold, settings.rules, progress=bar)
-        pool = cands if chain_candidate is None else [*cands, chain_candidate]
+        pool = [*cands, *chain]
         singles, selected, steps, noise = select(attributor, pool, j0, noise)
     chain = None
     if selected is not None and any(t.candidate.kind == "chain" for t in selected.terms):

@@ -74,7 +74,7 @@ def irrelevance(cand: Candidate, values: dict[str, float], nominal: Vehicle,
         if values["clearance"] >= cand.scale:
             return f"clearance {values['clearance']:.3g} m beyond the largest deflection on that side"
         return None
-    if cand.kind == "chain":
+    if cand.kind == "chain" and cand.specs:
         rep = cand.report(values, nominal)
         # The filter's own group delay counts: 4th-order Butterworth, 2.61 / (2 pi fc).
         lag = rep["delay"] + 2.6131 / (2 * math.pi * rep["cutoff"])

@@ -3,7 +3,10 @@
 The logged road is an input sampled at the log rate: each control step of the simulator spans
 one log interval and gets the road linearly interpolated at its substep points; the force
 column is the command held over the interval (scaled by an actuator ``gain``). Every replay
-starts at rest in static equilibrium over the first road sample.
+starts at rest in static equilibrium over the first road sample. With ``sampled=True`` the
+logged inputs are read as samples of band-limited signals (measured through the data
+acquisition, not issued as a held command): :mod:`.reconstruction` gives the held values, road
+nodes and the same-instant inputs of the outputs' direct terms.
 
 Two ways to run, same model and same simulator:
 
@@ -30,6 +33,7 @@ from ..physics.effects import NONLINEAR_EFFECTS, Effects
 from ..physics.params import strut_damping_fields
 from ..sim.simulator import Simulator
 from .logs import MeasuredLog
+from .reconstruction import sampled_inputs
 from .variant import delayed_command
 
 RK4_MAX_STEP = 2.5e-3
@@ -82,8 +86,15 @@ def rk4_step(vehicle: Vehicle) -> float:
     return min(RK4_MAX_STEP, RK4_STEP_FACTOR * core.h)
 
 
-def _key(vehicle: Vehicle, gain: float, delay: float = 0.0) -> str:
-    return repr((vehicle.model, vehicle.params, vehicle.effects.to_mapping(), float(gain), float(delay)))
+def _key(vehicle: Vehicle, gain: float, delay: float = 0.0, sampled: bool = False) -> str:
+    return repr((vehicle.model, vehicle.params, vehicle.effects.to_mapping(), float(gain), float(delay),
+                 bool(sampled)))
+
+
+def _direct_inputs(sim: Simulator) -> bool:
+    """Whether the outputs' direct force term is the logged command itself (no dead time or limit
+    of the model's own between them)."""
+    return sim.n_history == 0 and sim.model.effects.actuator_limits is None
 
 
 class Replayer:
@@ -113,33 +124,35 @@ class Replayer:
 
     # --- public ----------------------------------------------------------------------
     def run(self, vehicle: Vehicle, gain: float = 1.0, mode: str = "auto",
-            max_step: float | None = None, delay: float = 0.0) -> Replay:
+            max_step: float | None = None, delay: float = 0.0, sampled: bool = False) -> Replay:
         """Replay every log with ``vehicle``, actuator ``gain`` (signed) and dead time ``delay`` [s].
 
         ``mode``: ``"auto"`` (sequential if linear, else segmented), ``"sequential"`` or
         ``"segmented"``. ``max_step`` caps the RK4 step [s] (default :func:`rk4_step`). The
-        delay acts on the logged command (:func:`.variant.delayed_command`).
+        delay acts on the logged command (:func:`.variant.delayed_command`). ``sampled``: the
+        logged inputs are samples of band-limited signals (:mod:`.reconstruction`).
         """
         if mode not in ("auto", "sequential", "segmented"):
             raise ValueError(f"mode must be 'auto', 'sequential' or 'segmented', got {mode!r}")
         model = vehicle.build()
         if model.is_linear:
-            return self._linear(vehicle, gain, delay)[0]
+            return self._linear(vehicle, gain, delay, sampled)[0]
         h = rk4_step(vehicle) if max_step is None else max_step
         outputs: list[np.ndarray | None] = [None] * len(self.logs)
         for dt, idx in self._groups:
             sim = Simulator(model, dt, substeps=max(1, math.ceil(dt / h - 1e-9)), method="rk4")
             if mode == "sequential":
-                ys = self._sequential_step(sim, idx, gain, delay=delay)
+                ys = self._sequential_step(sim, idx, gain, delay=delay, sampled=sampled)
             else:
-                ys = self._segmented(sim, vehicle, gain, idx, delay)
+                ys = self._segmented(sim, vehicle, gain, idx, delay, sampled)
             for i, y in zip(idx, ys):
                 outputs[i] = y
         return Replay(tuple(model.output_names), outputs)
 
     # --- linear models ---------------------------------------------------------------
-    def _linear(self, vehicle: Vehicle, gain: float, delay: float = 0.0) -> tuple[Replay, list[np.ndarray]]:
-        key = _key(vehicle, gain, delay)
+    def _linear(self, vehicle: Vehicle, gain: float, delay: float = 0.0, sampled: bool = False
+                ) -> tuple[Replay, list[np.ndarray]]:
+        key = _key(vehicle, gain, delay, sampled)
         if key in self._linear_cache:
             return self._linear_cache[key], self._state_cache[key]
         model = vehicle.build()
@@ -151,10 +164,10 @@ class Replayer:
             if needs_step:
                 # The delay is realised per substep: keep the core's default substeps.
                 sim = Simulator(model, dt, method="exact")
-                ys, xs = self._sequential_step(sim, idx, gain, keep_states=True, delay=delay)
+                ys, xs = self._sequential_step(sim, idx, gain, keep_states=True, delay=delay, sampled=sampled)
             else:
                 sim = Simulator(model, dt, substeps=1, method="exact")
-                ys, xs = self._sequential_exact(sim, idx, gain, delay)
+                ys, xs = self._sequential_exact(sim, idx, gain, delay, sampled)
             for i, y, x in zip(idx, ys, xs):
                 outputs[i], states[i] = y, x
         replay = Replay(tuple(model.output_names), outputs)
@@ -164,28 +177,40 @@ class Replayer:
         self._linear_cache[key], self._state_cache[key] = replay, states
         return replay, states
 
-    def _force(self, i: int, gain: float, delay: float) -> np.ndarray:
-        """Log ``i``'s command as the model receives it: delayed, then scaled by ``gain``."""
+    def _inputs(self, i: int, gain: float, delay: float, sampled: bool
+                ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...] | None]:
+        """Log ``i``'s road nodes and held force driving the states (delayed, scaled by ``gain``),
+        and for sampled inputs the same-instant road, road rate and force of the direct terms."""
         log = self.logs[i]
-        return gain * delayed_command(log.force, delay, log.dt)
+        if not sampled:
+            return log.road, gain * delayed_command(log.force, delay, log.dt), None
+        s = sampled_inputs(log.road, log.force, log.dt, delay)
+        return s.road, gain * s.force, (s.road_now, s.rate_now, gain * s.force_now)
 
-    def _batch(self, idx: list[int], gain: float, delay: float = 0.0
-               ) -> tuple[np.ndarray, np.ndarray, list[int]]:
-        """Road (B, T, n_road) and force (B, T, n_act) padded to the longest log."""
+    def _batch(self, idx: list[int], gain: float, delay: float = 0.0, sampled: bool = False
+               ) -> tuple[np.ndarray, np.ndarray, list[int], tuple[np.ndarray, ...] | None]:
+        """Road (B, T, n_road) and force (B, T, n_act) padded to the longest log, and for sampled
+        inputs the same-instant road, rate and force (else None)."""
         lengths = [self.logs[i].n_samples for i in idx]
         t_max = max(lengths)
         nr, na = self.logs[idx[0]].road.shape[1], self.logs[idx[0]].force.shape[1]
         road = np.empty((len(idx), t_max, nr))
         force = np.zeros((len(idx), t_max, na))
+        now = (np.empty((len(idx), t_max, nr)), np.zeros((len(idx), t_max, nr)),
+               np.zeros((len(idx), t_max, na))) if sampled else None
         for b, i in enumerate(idx):
             n = lengths[b]
-            road[b, :n] = self.logs[i].road
-            road[b, n:] = self.logs[i].road[-1]
-            force[b, :n] = self._force(i, gain, delay)
-        return road, force, lengths
+            r, f, direct = self._inputs(i, gain, delay, sampled)
+            road[b, :n], road[b, n:] = r, r[-1]
+            force[b, :n] = f
+            if direct is not None:
+                now[0][b, :n], now[0][b, n:] = direct[0], direct[0][-1]
+                now[1][b, :n], now[2][b, :n] = direct[1], direct[2]
+        return road, force, lengths, now
 
-    def _sequential_exact(self, sim: Simulator, idx: list[int], gain: float, delay: float = 0.0):
-        road, force, lengths = self._batch(idx, gain, delay)
+    def _sequential_exact(self, sim: Simulator, idx: list[int], gain: float, delay: float = 0.0,
+                          sampled: bool = False):
+        road, force, lengths, now = self._batch(idx, gain, delay, sampled)
         n = road.shape[0]
         state = sim.equilibrium_state(road[:, 0])
         # One control step per log interval with substeps=1: the lifted input of step k is
@@ -193,16 +218,20 @@ class Replayer:
         pairs = np.concatenate([road[:, :-1], road[:, 1:]], axis=2)
         drive = pairs @ sim.RT + force[:, :-1] @ sim.UT
         x = propagate(state.x, sim.PhiT, drive)
-        rate = np.zeros_like(road)
-        rate[:, 1:] = (road[:, 1:] - road[:, :-1]) / sim.h
-        applied = np.zeros_like(force)
-        applied[:, 1:] = force[:, :-1]
-        y = x @ sim.CT + np.concatenate([road, rate, applied], axis=2) @ sim.DT
+        if now is None:
+            rate = np.zeros_like(road)
+            rate[:, 1:] = (road[:, 1:] - road[:, :-1]) / sim.h
+            applied = np.zeros_like(force)
+            applied[:, 1:] = force[:, :-1]
+            direct = np.concatenate([road, rate, applied], axis=2)
+        else:
+            direct = np.concatenate(now, axis=2)
+        y = x @ sim.CT + direct @ sim.DT
         return [y[b, :lengths[b]] for b in range(n)], [x[b, :lengths[b]] for b in range(n)]
 
     def _sequential_step(self, sim: Simulator, idx: list[int], gain: float, keep_states: bool = False,
-                         delay: float = 0.0):
-        road, force, lengths = self._batch(idx, gain, delay)
+                         delay: float = 0.0, sampled: bool = False):
+        road, force, lengths, now = self._batch(idx, gain, delay, sampled)
         n, t_max, nr = road.shape
         frac = np.arange(sim.substeps + 1) / sim.substeps
         state = sim.equilibrium_state(road[:, 0])
@@ -211,9 +240,12 @@ class Replayer:
         x = np.empty((n, t_max, sim.n_states)) if keep_states else None
         if keep_states:
             x[:, 0] = state.x
+        direct = now is not None and _direct_inputs(sim)
         for k in range(t_max - 1):
             seg = road[:, k, None] + frac[None, :, None] * (road[:, k + 1] - road[:, k])[:, None]
             y[:, k + 1] = sim.step(state, seg, force[:, k])
+            if direct:
+                y[:, k + 1] = sim.outputs(state.x, now[0][:, k + 1], now[1][:, k + 1], now[2][:, k + 1])
             if keep_states:
                 x[:, k + 1] = state.x
         ys = [y[b, :lengths[b]] for b in range(n)]
@@ -221,9 +253,9 @@ class Replayer:
 
     # --- nonlinear models ------------------------------------------------------------
     def _segmented(self, sim: Simulator, vehicle: Vehicle, gain: float, idx: list[int],
-                   delay: float = 0.0) -> list[np.ndarray]:
-        _, ref_states = self._linear(linear_part(vehicle), gain, delay)
-        forces = {i: self._force(i, gain, delay) for i in idx}
+                   delay: float = 0.0, sampled: bool = False) -> list[np.ndarray]:
+        _, ref_states = self._linear(linear_part(vehicle), gain, delay, sampled)
+        inputs = {i: self._inputs(i, gain, delay, sampled) for i in idx}
         dt = sim.dt
         keep, lead = max(1, round(self.segment / dt)), max(0, round(self.warmup / dt))
         segs = []  # (log index, start step, first kept step, end step)
@@ -237,12 +269,19 @@ class Replayer:
         r0 = np.empty((n_seg, n_max + 1, nr))
         u = np.zeros((n_seg, n_max, na))
         x0 = np.empty((n_seg, sim.n_states))
+        direct = sampled and _direct_inputs(sim)
+        now = ((np.empty((n_seg, n_max + 1, nr)), np.empty((n_seg, n_max + 1, nr)),
+                np.empty((n_seg, n_max + 1, na))) if direct else None)
         for j, (i, s, _, _) in enumerate(segs):
             log = self.logs[i]
             g = np.minimum(s + np.arange(n_max + 1), log.n_samples - 1)
-            r0[j] = log.road[g]
-            u[j] = forces[i][g[:-1]]
+            road_i, force_i, direct_i = inputs[i]
+            r0[j] = road_i[g]
+            u[j] = force_i[g[:-1]]
             x0[j] = ref_states[i][s]
+            if direct:
+                for a, b in zip(now, direct_i):
+                    a[j] = b[g]
         state = sim.initial_state(n_seg, x0)
         frac = np.arange(sim.substeps + 1) / sim.substeps
         y = np.empty((n_seg, n_max + 1, len(sim.output_names)))
@@ -250,6 +289,8 @@ class Replayer:
         for k in range(n_max):
             seg = r0[:, k, None] + frac[None, :, None] * (r0[:, k + 1] - r0[:, k])[:, None]
             y[:, k + 1] = sim.step(state, seg, u[:, k])
+            if direct:
+                y[:, k + 1] = sim.outputs(state.x, now[0][:, k + 1], now[1][:, k + 1], now[2][:, k + 1])
         out = {i: np.empty((self.logs[i].n_samples, y.shape[2])) for i in idx}
         for j, (i, s, a, b) in enumerate(segs):
             if a == 0:

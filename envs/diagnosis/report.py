@@ -108,17 +108,27 @@ def _gain_note(gain: float, sensors=()) -> str:
 def _chain(diag: Diagnosis) -> dict[str, Any] | None:
     if diag.chain is None:
         return None
-    t = diag.chain.terms[0]
-    rep = t.candidate.report(t.values, diag.nominal)
-    ci = diag.chain.intervals.get(t.name, {})
+    names = [t.name for t in diag.chain.terms]
+    t = next((t for t in diag.chain.terms if t.candidate.specs), None)
+    ci = diag.chain.intervals.get(t.name, {}) if t is not None else {}
     cutoff = diag.variant.output_cutoff
-    return {"output_delay_s": rep["delay"], "anti_alias_cutoff_hz": cutoff if math.isfinite(cutoff) else None,
+    notes = []
+    if t is not None:
+        notes.append("every measured output lags the model by this delay (anti-alias filter group delay "
+                     "or a clock offset) and passes a 4th-order Butterworth low-pass at the cut-off")
+    if diag.variant.sampled_inputs:
+        notes.append("the logged road and force are measured through the data acquisition like the "
+                     "outputs (filtered, sampled), not a held command: replayed from their band-limited "
+                     "reconstruction")
+    alone = next((c.gap_holdout for c in diag.singles if c.names == tuple(names)), None)
+    return {"terms": names,
+            "output_delay_s": diag.variant.output_delay,
+            "anti_alias_cutoff_hz": cutoff if math.isfinite(cutoff) else None,
             "interval_95": list(ci.get("delay", (None, None))),
             "cutoff_interval_95": list(ci.get("cutoff", (None, None))),
-            "gap_with_chain_only": next((c.gap_holdout for c in diag.singles if c.names == (t.name,)), None),
-            "note": "every measured output lags the model by this delay (anti-alias filter group delay "
-                    "or a clock offset) and passes a 4th-order Butterworth low-pass at the cut-off; "
-                    "a property of the data acquisition, not of the vehicle"}
+            "sampled_inputs": bool(diag.variant.sampled_inputs),
+            "gap_with_chain_only": alone,
+            "note": "; ".join(notes) + "; a property of the data acquisition, not of the vehicle"}
 
 
 def _outcome(diag: Diagnosis, significant: bool) -> str:
@@ -140,7 +150,10 @@ def _verdict(diag: Diagnosis, outcome: str) -> str:
     b, n, a = diag.gap_before["overall"], diag.noise["overall"], diag.gap_after["overall"]
     chain = ""
     if diag.chain is not None:
-        chain = "the measurement chain (anti-alias filter and delay)"
+        parts = [*(["anti-alias filter and delay"] if diag.variant.output_delay > 0
+                    or math.isfinite(diag.variant.output_cutoff) else []),
+                 *(["sampled inputs"] if diag.variant.sampled_inputs else [])]
+        chain = f"the measurement chain ({' and '.join(parts) or 'as logged'})"
     if outcome == "no gap":
         if chain:
             return f"no gap: the holdout NRMSE {b:.3g} falls to {a:.3g} (noise floor {n:.3g}) with {chain}"
@@ -198,11 +211,15 @@ def markdown(report: dict[str, Any]) -> str:
               f"| {_fmt(after['overall'])} |", "",
               f"Shrink: {100 * report['shrink']:.1f} %.", ""]
     chain = report["measurement_chain"]
-    if chain:
+    if chain and (chain["output_delay_s"] > 0 or chain["anti_alias_cutoff_hz"] is not None):
         lo, hi = chain["interval_95"]
         lines += [f"Measurement chain: outputs lag the model by {1e3 * chain['output_delay_s']:.3g} ms "
                   f"(95 % interval {_fmt(lo)} to {_fmt(hi)} s) behind an anti-alias low-pass at "
                   f"{_fmt(chain['anti_alias_cutoff_hz'])} Hz, modelled under every explanation.", ""]
+    if chain and chain["sampled_inputs"]:
+        lines += ["Measurement chain: the logged road and force are measured like the outputs (filtered "
+                  "and sampled), not a held command; replayed from their band-limited reconstruction "
+                  "under every explanation.", ""]
     lines += ["## Selected explanation", ""]
     if report["selected"]:
         for s in report["selected"]:

@@ -8,6 +8,8 @@ offset (an accelerometer that includes gravity) act on the logged inputs and out
   is realised exactly on average over each log interval (the interval's held value is the
   time-weighted mix of the two commands it overlaps), so the replay stays on the exact linear
   path and the objective is smooth in ``delay``;
+* with ``sampled_inputs`` the logged road and force are samples of band-limited signals
+  measured through the data acquisition, not a held command (:mod:`.reconstruction`);
 * a measured channel is modelled as ``sensor_gain * model_output + sensor_offset``;
 * the measurement chain passes every output through an anti-alias filter and a delay before
   sampling: the replayed outputs are multiplied in the frequency domain by
@@ -43,6 +45,9 @@ class Variant:
     """Delay of every measured output behind the model (measurement chain) [s]."""
     output_cutoff: float = math.inf
     """Cut-off of the measurement chain's 4th-order Butterworth anti-alias filter [Hz] (inf: none)."""
+    sampled_inputs: bool = False
+    """Whether the logged road and force are replayed as samples of band-limited signals (measured
+    through the same acquisition as the outputs) instead of a held command and a linear road."""
 
     def __post_init__(self) -> None:
         if not math.isfinite(self.gain):
@@ -76,7 +81,7 @@ class Variant:
         """Key of what the vehicle replay depends on (sensor and measurement-chain maps act on its
         outputs and are excluded)."""
         return repr((self.vehicle.model, self.vehicle.params, self.vehicle.effects.to_mapping(),
-                     float(self.gain), float(self.delay)))
+                     float(self.gain), float(self.delay), bool(self.sampled_inputs)))
 
     def augmented_vehicle(self) -> Vehicle:
         """The vehicle config to save: the dead time goes into ``actuator_lag.delay``."""
