@@ -20,6 +20,7 @@ from ..config import Vehicle, load_vehicle
 from ..physics.effects import ActuatorLag, ActuatorLimits, Effects
 from ..physics.network import VehicleModel
 from ..physics.params import strut_damping_fields
+from ..sim.contact import ContactModes
 from ..sim.simulator import Simulator
 from ..sim.weighting import weighted_name, weighting_filter
 from .config import EnvDefaults, EnvOptions
@@ -45,7 +46,14 @@ class Assembly:
     damping_range: np.ndarray | None
     """(n_actuators, 2) semi-active damping range [N s/m], or None."""
     fast: bool
-    """True when one lifted linear map per step is exact (see :mod:`.plant`)."""
+    """True when exact lifted maps step the plant: one linear map (see :mod:`.plant`), or one
+    per contact mode (:attr:`contact`)."""
+    contact: ContactModes | None = None
+    """The contact modes when tyre lift-off is the only nonlinear effect (see
+    :mod:`.contact_plant`); :attr:`sim` then integrates the full model with RK4 on the same
+    physics step, for ``plant="simulator"``."""
+    linear_sim: Simulator | None = None
+    """With :attr:`contact`: the exact simulator of the vehicle without lift-off."""
 
 
 def lifted_map_exact(sim: Simulator, max_force: float | None) -> bool:
@@ -57,6 +65,38 @@ def lifted_map_exact(sim: Simulator, max_force: float | None) -> bool:
     saturates = math.isfinite(sim.max_force) and (max_force is None or max_force > sim.max_force)
     return (sim.method == "exact" and sim.n_history == 0 and not sim.rate_limits_commands
             and not saturates)
+
+
+def contact_simulators(vehicle: Vehicle, options: EnvOptions, substeps: int | None,
+                       max_force: float | None) -> tuple[ContactModes, Simulator] | None:
+    """The contact modes and the exact simulator of the linear part when ``tire_liftoff`` is
+    the only nonlinear effect of ``vehicle`` and the lifted maps are exact for our commands
+    (:func:`lifted_map_exact`), else None."""
+    fx = vehicle.effects
+    if fx.tire_liftoff is None or options.domain_randomization:
+        return None
+    rest = fx.replace(tire_liftoff=None)
+    if rest.nonlinear:
+        return None
+    linear = make_simulator(vehicle.replace(effects=rest), options, substeps)
+    if not lifted_map_exact(linear, max_force):
+        return None
+    return ContactModes(vehicle.build(), options.dt, linear.substeps, linear.weightings), linear
+
+
+def version_effects(defaults: EnvDefaults, effects):
+    """The ``effects`` keyword over the registered version's default effects: a mapping adds
+    to or overrides them (``{"tire_liftoff": None}`` or ``False`` switches one off), an
+    ``Effects`` adds its own."""
+    if not defaults.effects:
+        return effects
+    if effects is None:
+        return dict(defaults.effects)
+    if isinstance(effects, Effects):
+        effects = effects.to_mapping()
+    if not isinstance(effects, dict):
+        return effects  # Effects.from_mapping names the problem
+    return {**defaults.effects, **effects}
 
 
 def simulated_vehicle(nominal: Vehicle, options: EnvOptions) -> Vehicle:
@@ -113,13 +153,21 @@ def assemble(defaults: EnvDefaults, options: EnvOptions) -> Assembly:
     nominal = load_vehicle(options.vehicle)
     if options.vehicle != defaults.vehicle:
         check_wheels(defaults, nominal)
-    if options.effects is not None:
-        nominal = nominal.with_effects(options.effects)
+    effects = version_effects(defaults, options.effects)
+    if effects is not None:
+        nominal = nominal.with_effects(effects)
     vehicle = simulated_vehicle(nominal, options)
     substeps = options.substeps
     if options.domain_randomization:
         check_randomization(vehicle, options.domain_randomization)
         substeps = substeps or randomization_substeps(vehicle, options)
+    semi = options.actuator.type == "semi_active"
+    # Only the versions with lift-off on by default take the contact maps: -v0 with the
+    # tire_liftoff keyword integrates with RK4 as it always did (its results stay as they were).
+    contact = (contact_simulators(vehicle, options, substeps, None if semi else options.actuator.max_force)
+               if "tire_liftoff" in defaults.effects else None)
+    if contact is not None:
+        substeps = contact[1].substeps  # the exact path's physics step, for RK4 too
     sim = make_simulator(vehicle, options, substeps)
     model = sim.model
     corners = ("_front", "_rear") if model.n_road == 2 else ("",)
@@ -135,8 +183,9 @@ def assemble(defaults: EnvDefaults, options: EnvOptions) -> Assembly:
             raise ValueError(f"semi-active damping range {damping_range.tolist()} is empty")
     force = options.actuator.max_force if damping_range is None else None
     comfort = tuple(weighted_name(s) for s in options.reward.comfort_signals)
-    return Assembly(nominal, vehicle, model, sim, comfort, corners, limits, damping_range,
-                    lifted_map_exact(sim, force))
+    fast = lifted_map_exact(sim, force) or contact is not None
+    return Assembly(nominal, vehicle, model, sim, comfort, corners, limits, damping_range, fast,
+                    *(contact or (None, None)))
 
 
 # --- domain randomisation ----------------------------------------------------------------

@@ -234,6 +234,9 @@ class EnvDefaults:
     observations: tuple[str, ...]
     options: Mapping[str, Any] = field(default_factory=dict)
     """Default keywords of a registered task (e.g. its preview), overridden by the user's."""
+    effects: Mapping[str, Any] = field(default_factory=dict)
+    """Effects the registered version switches on (``-v1``: ``tire_liftoff``); the ``effects``
+    keyword adds to them or switches one off (``{"tire_liftoff": None}``)."""
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ import numpy as np
 
 from .assembly import assemble, make_simulator, randomized_vehicle
 from .config import EnvDefaults, EnvOptions
+from .contact_plant import ContactPlant
 from .episode_roads import GRID, EpisodeRoad, EpisodeRoads
 from .episode_sums import EpisodeSums
 from .layout import build_layout
@@ -96,7 +97,7 @@ class BatchedSuspension:
         self.semi = asm.damping_range is not None
         per_vehicle = bool(options.domain_randomization)
         u_scale = 1.0 if self.semi else options.actuator.max_force
-        plant_cls = LinearPlant if linear else SimulatorPlant
+        plant_cls = (ContactPlant if asm.contact is not None else LinearPlant) if linear else SimulatorPlant
         self.plant = plant_cls(asm, lay, n, u_scale, per_vehicle, self.roads.rates)
         self._eq = equilibrium_map(sim, lay) if linear and not per_vehicle else None
         if self.semi:

@@ -65,7 +65,9 @@ COMMON = r"""
       dataclass (``QuarterCarParams``, ``InWheelParams``, ``HalfCarParams``).
     - ``effects`` (``None``): effects added to the vehicle's, ``{name: {param: value}}`` or
       ``Effects`` (``bump_stop``, ``tire_liftoff``, ``damper_asymmetry``, ...); nonlinear
-      effects switch the simulation to RK4.
+      effects switch the simulation to RK4, except ``tire_liftoff`` alone (exact maps per
+      contact mode). The -v1 ids have ``tire_liftoff`` on: the keyword adds to it, and
+      ``{"tire_liftoff": None}`` switches it off.
     - ``road`` (``RoadConfig()``): an ISO class (``"C"``), a ``Road`` object, or a mapping of
       ``RoadConfig`` fields: ``iso_classes``, ``speed`` [m/s] or (low, high),
       ``obstacle_probability``, ``obstacle_types``, ``obstacles`` (fixed, roads-spec form,
@@ -106,5 +108,13 @@ COMMON = r"""
 
     ## Version History
 
-    - v0: initial release.
+    - v1: unilateral tyre contact by default (the ``tire_liftoff`` effect): a tyre pushes on
+      the road and leaves it instead of pulling, so the tyre load ratio never falls below -1
+      (at -1 the tyre is off the road, and the ``liftoff`` term applies). Contact and flight
+      are each linear, so each keeps an exact discrete map; a step in which a tyre's mode
+      changes is resolved to within 8 us of the change. Spaces, reward and everything else
+      as in v0, so agents trained on v0 run on v1; ``effects={"tire_liftoff": None}`` gives
+      v0's physics.
+    - v0: initial release; the linear tyre spring also pulls the wheel down onto the road
+      (a tyre load ratio below -1 is a tyre in tension).
 """

@@ -1,10 +1,13 @@
-"""Half-car environment: ``HalfCar-v0``."""
+"""Half-car environment: ``HalfCar-v0`` and ``HalfCar-v1``."""
 
 from __future__ import annotations
+
+import dataclasses
 
 from .base import SuspensionEnv
 from .config import EnvDefaults
 from .docs import COMMON
+from .quarter_car import LIFTOFF, V1_NOTE
 
 HALF_CAR = EnvDefaults(
     vehicle="ford_ka_ev_half_car", max_force=2000.0, travel_limit=0.10,
@@ -65,3 +68,14 @@ class HalfCarEnv(SuspensionEnv):
 """ + COMMON
 
     defaults = HALF_CAR
+
+
+HALF_CAR_V1 = dataclasses.replace(HALF_CAR, effects=LIFTOFF)
+
+
+class HalfCarV1Env(HalfCarEnv):
+    __doc__ = HalfCarEnv.__doc__.replace("with two seats.\n", "with two seats (-v1).\n", 1).replace(
+        "\n    ## Description", V1_NOTE.replace("the tyre lands", "a tyre lands").replace(
+            "the tyre can leave", "each tyre can leave") + "\n    ## Description", 1)
+
+    defaults = HALF_CAR_V1

@@ -1,6 +1,8 @@
-"""Quarter-car environments: ``QuarterCar-v0`` and ``InWheelQuarterCar-v0``."""
+"""Quarter-car environments: ``QuarterCar``, ``InWheelQuarterCar``, ``QuarterCarPreview`` (-v0, -v1)."""
 
 from __future__ import annotations
+
+import dataclasses
 
 from .base import SuspensionEnv
 from .config import EnvDefaults
@@ -24,6 +26,22 @@ QUARTER_CAR_PREVIEW = EnvDefaults(
     options={"preview_times": tuple(round(0.01 * k, 2) for k in range(1, 26)),
              "preview_sensor": PREVIEW_SENSOR},
 )
+
+LIFTOFF = {"tire_liftoff": {}}
+"""The effects the -v1 ids switch on: unilateral tyre contact."""
+QUARTER_CAR_V1 = dataclasses.replace(QUARTER_CAR, effects=LIFTOFF)
+IN_WHEEL_V1 = dataclasses.replace(IN_WHEEL, effects=LIFTOFF)
+QUARTER_CAR_PREVIEW_V1 = dataclasses.replace(QUARTER_CAR_PREVIEW, effects=LIFTOFF)
+
+V1_NOTE = r"""
+    ## Version
+
+    This is the -v1 id: the tyre can leave the road (``tire_liftoff`` on by default), so
+    the tyre force is never negative and the tyre load ratio never below -1. The physics
+    stays exact: contact and flight each have an exact discrete map, and a step in which
+    the tyre lands or lifts off is resolved to within 8 us of the change. Everything below
+    is as in -v0 (same spaces, reward and termination); see the version history.
+"""
 
 _QUARTER_TABLES = r"""
     ## Action Space
@@ -75,7 +93,8 @@ class QuarterCarEnv(SuspensionEnv):
     commands the actuator every ``dt`` = 10 ms to trade ride comfort (ISO 2631 Wk-weighted
     body acceleration) against road holding (dynamic tyre load) within the suspension travel.
     The physics runs at 1 ms with the exact discretisation of the linear model (RK4 once a
-    nonlinear effect such as ``bump_stop`` or ``tire_liftoff`` is switched on).
+    nonlinear effect such as ``bump_stop`` is switched on; ``tire_liftoff`` alone keeps an
+    exact map per contact mode).
 """ + _QUARTER_TABLES + COMMON
 
     defaults = QUARTER_CAR
@@ -115,3 +134,25 @@ class QuarterCarPreviewEnv(SuspensionEnv):
 """ + _QUARTER_TABLES + COMMON
 
     defaults = QUARTER_CAR_PREVIEW
+
+
+class QuarterCarV1Env(QuarterCarEnv):
+    __doc__ = QuarterCarEnv.__doc__.replace("quarter car.\n", "quarter car (-v1).\n", 1).replace(
+        "\n    ## Description", V1_NOTE + "\n    ## Description", 1)
+
+    defaults = QUARTER_CAR_V1
+
+
+class InWheelQuarterCarV1Env(InWheelQuarterCarEnv):
+    __doc__ = InWheelQuarterCarEnv.__doc__.replace("rubber mounts.\n", "rubber mounts (-v1).\n", 1).replace(
+        "\n    ## Description", V1_NOTE + "\n    ## Description", 1)
+
+    defaults = IN_WHEEL_V1
+
+
+class QuarterCarPreviewV1Env(QuarterCarPreviewEnv):
+    __doc__ = QuarterCarPreviewEnv.__doc__.replace(
+        "ahead of the tyre.\n", "ahead of the tyre (-v1).\n", 1).replace(
+        "\n    ## Description", V1_NOTE + "\n    ## Description", 1)
+
+    defaults = QUARTER_CAR_PREVIEW_V1

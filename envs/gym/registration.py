@@ -16,8 +16,15 @@ ENVIRONMENTS: dict[str, tuple[str, str]] = {
     "InWheelQuarterCar-v0": ("quarter_car:InWheelQuarterCarEnv", "vector:InWheelQuarterCarVectorEnv"),
     "HalfCar-v0": ("half_car:HalfCarEnv", "vector:HalfCarVectorEnv"),
     "QuarterCarPreview-v0": ("quarter_car:QuarterCarPreviewEnv", "vector:QuarterCarPreviewVectorEnv"),
+    "QuarterCar-v1": ("quarter_car:QuarterCarV1Env", "vector:QuarterCarV1VectorEnv"),
+    "InWheelQuarterCar-v1": ("quarter_car:InWheelQuarterCarV1Env", "vector:InWheelQuarterCarV1VectorEnv"),
+    "HalfCar-v1": ("half_car:HalfCarV1Env", "vector:HalfCarV1VectorEnv"),
+    "QuarterCarPreview-v1": ("quarter_car:QuarterCarPreviewV1Env", "vector:QuarterCarPreviewV1VectorEnv"),
 }
-"""Name -> (entry point, vector entry point) inside ``suspension_gym.envs.gym``."""
+"""Name -> (entry point, vector entry point) inside ``suspension_gym.envs.gym``.
+
+-v1 (unilateral tyre contact, ``tire_liftoff`` on by default) next to -v0 (linear tyre, which
+can pull on the road), which stays registered unchanged for the agents and configs keyed by it."""
 
 ENV_IDS: tuple[str, ...] = tuple(f"{NAMESPACE}/{name}" for name in ENVIRONMENTS)
 """The registered ids, e.g. ``suspension_gym/QuarterCar-v0``."""

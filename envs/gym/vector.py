@@ -22,8 +22,15 @@ from .base import CoreDescription, check_render_mode, spaces_of
 from .config import EnvDefaults, parse_options
 from .core import BatchedSuspension, StepResult
 from .episode_roads import EpisodeRoad
-from .half_car import HALF_CAR
-from .quarter_car import IN_WHEEL, QUARTER_CAR, QUARTER_CAR_PREVIEW
+from .half_car import HALF_CAR, HALF_CAR_V1
+from .quarter_car import (
+    IN_WHEEL,
+    IN_WHEEL_V1,
+    QUARTER_CAR,
+    QUARTER_CAR_PREVIEW,
+    QUARTER_CAR_PREVIEW_V1,
+    QUARTER_CAR_V1,
+)
 from .task import TERMS
 
 
@@ -243,3 +250,27 @@ class QuarterCarPreviewVectorEnv(SuspensionVectorEnv):
     """Native vector ``QuarterCarPreview-v0`` (see ``QuarterCarPreviewEnv``)."""
 
     defaults = QUARTER_CAR_PREVIEW
+
+
+class QuarterCarV1VectorEnv(SuspensionVectorEnv):
+    """Native vector ``QuarterCar-v1`` (see ``QuarterCarV1Env``)."""
+
+    defaults = QUARTER_CAR_V1
+
+
+class InWheelQuarterCarV1VectorEnv(SuspensionVectorEnv):
+    """Native vector ``InWheelQuarterCar-v1`` (see ``InWheelQuarterCarV1Env``)."""
+
+    defaults = IN_WHEEL_V1
+
+
+class HalfCarV1VectorEnv(SuspensionVectorEnv):
+    """Native vector ``HalfCar-v1`` (see ``HalfCarV1Env``)."""
+
+    defaults = HALF_CAR_V1
+
+
+class QuarterCarPreviewV1VectorEnv(SuspensionVectorEnv):
+    """Native vector ``QuarterCarPreview-v1`` (see ``QuarterCarPreviewV1Env``)."""
+
+    defaults = QUARTER_CAR_PREVIEW_V1

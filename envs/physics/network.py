@@ -224,10 +224,17 @@ class VehicleModel:
             ) from None
 
     # --- dynamics --------------------------------------------------------------------
-    def _element_forces(self, d: np.ndarray, dd: np.ndarray, linear: bool) -> np.ndarray:
-        """Dynamic (preload removed) tension force of every element, shape (N, n_elements)."""
+    def _element_forces(self, d: np.ndarray, dd: np.ndarray, linear: bool,
+                        flight: np.ndarray | None = None) -> np.ndarray:
+        """Dynamic (preload removed) tension force of every element, shape (N, n_elements).
+
+        ``flight`` (with ``linear``): tyres off the road, whose total force is zero (dynamic
+        force = static load); the other elements follow their linear law."""
         f = d * self.k + dd * self.c
         if linear:
+            if flight is not None:
+                t = self._tires[flight]
+                f[:, t] = self._static_load[t]
             return f
         fx = self.effects
         s = self._struts
@@ -258,12 +265,12 @@ class VehicleModel:
                 f[:, t] = np.minimum(f[:, t], w)
         return f
 
-    def _evaluate(self, x, r, rd, u, linear):
+    def _evaluate(self, x, r, rd, u, linear, flight=None):
         n, nz = self.n_coords, len(self.zener_names)
         q, v = x[:, :n], x[:, n:2 * n]
         d = q @ self.G.T + r @ self.H.T
         dd = v @ self.G.T + rd @ self.H.T
-        f = self._element_forces(d, dd, linear)
+        f = self._element_forces(d, dd, linear, flight)
         gen = -(f @ self.G)
         xdot_parts = [v, None]
         if nz:
@@ -303,14 +310,16 @@ class VehicleModel:
         return self.rhs_and_outputs(x, r, r_dot, u, linear)[1]
 
     def rhs_and_outputs(self, x: np.ndarray, r: np.ndarray, r_dot: np.ndarray,
-                        u: np.ndarray | None = None, linear: bool = False, select=None
-                        ) -> tuple[np.ndarray, np.ndarray]:
+                        u: np.ndarray | None = None, linear: bool = False, select=None,
+                        flight: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """``(rhs, outputs)`` from one evaluation of the element forces.
 
-        ``select``: indices of the outputs to compute (default all), in that order.
+        ``select``: indices of the outputs to compute (default all), in that order;
+        ``flight`` (bool per tyre, with ``linear``): those tyres off the road (see
+        :meth:`contact_mode_space`).
         """
         u = self._u(x, u)
-        xdot, acc, q, v, d, dd, f, fa = self._evaluate(x, r, r_dot, u, linear)
+        xdot, acc, q, v, d, dd, f, fa = self._evaluate(x, r, r_dot, u, linear, flight)
         defs = self.output_defs if select is None else [self.output_defs[i] for i in select]
         cols = []
         for _, kind, ref in defs:
@@ -355,3 +364,38 @@ class VehicleModel:
         B = self.rhs(xi, r, rd, u, linear=True).T
         D = self.outputs(xi, r, rd, u, linear=True).T
         return StateSpace(A, B, C, D, self.state_names, self.input_names, self.output_names)
+
+    @property
+    def tire_ratio_outputs(self) -> tuple[str, ...]:
+        """The ``tire_load_ratio`` output of each tyre, in tyre order (the order of
+        :attr:`static_tire_loads` and of the ``flight`` flags of :meth:`contact_mode_space`)."""
+        by_element = {ref: name for name, kind, ref in self.output_defs if kind == "tire_load_ratio"}
+        return tuple(by_element[int(t)] for t in self._tires)
+
+    def contact_mode_space(self, flight) -> StateSpace:
+        """The affine dynamics of one contact mode of unilateral tyres (``tire_liftoff``).
+
+        ``flight``: one bool per tyre (:attr:`tire_ratio_outputs` order); a tyre in flight
+        carries no force (its dynamic force is minus its static load), the others follow the
+        linear tyre law, and every other element its linear law. With the ``tire_liftoff``
+        effect the dynamics are exactly this system while the tyres stay in their mode.
+        Inputs ``[r..., r_rate..., u..., one]``: the last, a constant 1, carries the gravity
+        load that a tyre in flight no longer balances (its columns of ``B`` and ``D``).
+        """
+        flight = np.asarray(flight, dtype=bool)
+        if flight.shape != (self._tires.size,):
+            raise ValueError(f"flight needs one flag per tyre ({self._tires.size}), got {flight.tolist()}")
+        nx, nr, na = self.n_states, self.n_road, self.n_actuators
+        ni = 2 * nr + na
+        zero_x, zero_r, zero_u = np.zeros((1, nx)), np.zeros((1, nr)), np.zeros((1, na))
+        xd0, y0 = self.rhs_and_outputs(zero_x, zero_r, zero_r, zero_u, linear=True, flight=flight)
+        basis = np.eye(nx)
+        zr, zu = np.zeros((nx, nr)), np.zeros((nx, na))
+        xd, y = self.rhs_and_outputs(basis, zr, zr, zu, linear=True, flight=flight)
+        A, C = (xd - xd0).T, (y - y0).T
+        eye_i = np.eye(ni)
+        xd, y = self.rhs_and_outputs(np.zeros((ni, nx)), eye_i[:, :nr], eye_i[:, nr:2 * nr],
+                                     eye_i[:, 2 * nr:], linear=True, flight=flight)
+        B = np.hstack([(xd - xd0).T, xd0.T])
+        D = np.hstack([(y - y0).T, y0.T])
+        return StateSpace(A, B, C, D, self.state_names, (*self.input_names, "one"), self.output_names)

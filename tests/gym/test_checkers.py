@@ -12,6 +12,8 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from suspension_gym.envs.gym.registration import ENV_IDS
 
 QC, HC = "suspension_gym/QuarterCar-v0", "suspension_gym/HalfCar-v0"
+OUT_OF_DATE = r".*is out of date.*"
+"""Gymnasium's DeprecationWarning on making a -v0 id now that -v1 exists (expected)."""
 VARIANTS = [
     *((env_id, {}) for env_id in ENV_IDS),
     (QC, {"actuator": "semi_active"}),
@@ -21,6 +23,9 @@ VARIANTS = [
     (QC, {"actuator": "lagged", "sensor_noise": {"body_acc": 0.05}, "sensor_delay": 0.02}),
     (QC, {"effects": {"bump_stop": {"clearance": 0.05, "stiffness": 1e5}, "tire_liftoff": {}}}),
     (HC, {"domain_randomization": {"body_mass": (400.0, 500.0)}, "vehicle": "ford_ka_ice_half_car"}),
+    ("suspension_gym/QuarterCar-v1", {"road": {"iso_classes": "E", "speed": 30.0}}),  # the tyre lifts off
+    ("suspension_gym/HalfCar-v1", {"actuator": "semi_active", "effects": {"bump_stop": {"clearance": 0.05,
+                                                                                        "stiffness": 1e5}}}),
 ]
 
 
@@ -28,6 +33,7 @@ VARIANTS = [
 def test_checkers_pass_without_warnings(env_id, kwargs):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # any checker warning fails the test
+        warnings.filterwarnings("ignore", OUT_OF_DATE, DeprecationWarning)
         check_env(gym.make(env_id, **kwargs).unwrapped)
         sb3_check_env(gym.make(env_id, **kwargs).unwrapped)
 
@@ -35,4 +41,5 @@ def test_checkers_pass_without_warnings(env_id, kwargs):
 def test_render_check_passes():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", OUT_OF_DATE, DeprecationWarning)
         check_env(gym.make(QC, render_mode="rgb_array").unwrapped, skip_render_check=False)

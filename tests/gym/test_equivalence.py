@@ -19,6 +19,7 @@ from suspension_gym.envs.sim.run import simulate
 QC, IW, HC = ("suspension_gym/QuarterCar-v0", "suspension_gym/InWheelQuarterCar-v0",
               "suspension_gym/HalfCar-v0")
 SHORT = {"episode_length": 0.4, "max_episode_steps": 40}
+ROUGH = {"iso_classes": "E", "speed": 30.0}
 
 VARIANTS = [
     (QC, {}),
@@ -27,6 +28,10 @@ VARIANTS = [
     (QC, {"actuator": "lagged", "domain_randomization": {"sprung_mass": (150.0, 250.0)}}),
     (QC, {"effects": {"bump_stop": {"clearance": 0.01, "stiffness": 1e5}, "tire_liftoff": {}},
           "road": {"iso_classes": "D", "speed": 25.0}}),
+    # -v1 on roads where tyres leave the road: vehicles in different contact modes in a step.
+    ("suspension_gym/QuarterCar-v1", {"road": {**ROUGH, "obstacle_probability": 1.0}}),
+    ("suspension_gym/HalfCar-v1", {"road": ROUGH, "preview": (1.0,)}),
+    ("suspension_gym/InWheelQuarterCar-v1", {"actuator": "semi_active", "road": ROUGH}),
 ]
 
 

@@ -92,6 +92,7 @@ def test_registered_preview_task_passes_the_checkers():
     assert env.unwrapped.observation_names[-1] == "preview_0.25s"
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", r".*is out of date.*", DeprecationWarning)  # -v1 exists
         check_env(gym.make("suspension_gym/QuarterCarPreview-v0").unwrapped)
     ideal = gym.make("suspension_gym/QuarterCarPreview-v0", preview_sensor={}).unwrapped
     assert ideal.core.options.preview_sensor.latency == 0.0  # the user's keyword wins
