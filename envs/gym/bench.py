@@ -27,7 +27,9 @@ from typing import Any
 
 import numpy as np
 
-DEFAULT_ENVS = ("suspension_gym/QuarterCar-v0", "suspension_gym/HalfCar-v0")
+DEFAULT_ENVS = ("suspension_gym/QuarterCar-v0", "suspension_gym/QuarterCar-v1",
+                "suspension_gym/HalfCar-v0", "suspension_gym/HalfCar-v1")
+"""-v1 (tyre lift-off) next to -v0: the table gives -v1's rates as a share of -v0's."""
 DEFAULT_SIZES = (1, 64, 1024, 4096)
 DEFAULT_ROUNDS = 3
 TARGETS = {"single_vs_cartpole": 0.3,
@@ -177,8 +179,23 @@ def run_env_benchmark(env_ids=DEFAULT_ENVS, sizes=DEFAULT_SIZES, min_time: float
                for n in sizes},
         }
     result["targets"] = _targets(result, sizes)
+    result["v1_vs_v0"] = version_ratios(result)
     result["table"] = format_table(result)
     return result
+
+
+def version_ratios(result: dict[str, Any]) -> dict[str, dict[str, float]]:
+    """Rates of each measured ``-v1`` id over its ``-v0`` (single and per batch size)."""
+    out = {}
+    for env_id in result["single"]:
+        old = env_id[:-3] + "-v0" if env_id.endswith("-v1") else None
+        if old not in result["single"]:
+            continue
+        ratios = {"single": result["single"][env_id]["steps_per_s"] / result["single"][old]["steps_per_s"]}
+        for n, rec in result["vector"][env_id].items():
+            ratios[n] = rec["env_steps_per_s"] / result["vector"][old][n]["env_steps_per_s"]
+        out[env_id] = ratios
+    return out
 
 
 def _targets(result: dict[str, Any], sizes) -> dict[str, Any]:
@@ -207,6 +224,9 @@ def format_table(result: dict[str, Any]) -> str:
             r = result["ratios"][env_id]
             ratios = " ".join(f"{r[s]:14.2f}" for s in sizes)
             lines.append(f"{'  x ' + ref:34s} {r['single']:18.2f} {ratios}")
+    for env_id, r in result.get("v1_vs_v0", {}).items():
+        lines.append(f"{'  ' + env_id.split('/')[-1] + ' / -v0':34s} {r['single']:18.2f} "
+                     + " ".join(f"{r[s]:14.2f}" for s in sizes))
     lines.append("")
     rounds = result.get("rounds", 1)
     if rounds > 1:

@@ -33,7 +33,8 @@ from typing import Any
 
 import numpy as np
 
-DEFAULT_ENVS = ("suspension_gym/QuarterCar-v0", "suspension_gym/HalfCar-v0")
+DEFAULT_ENVS = ("suspension_gym/QuarterCar-v0", "suspension_gym/QuarterCar-v1",
+                "suspension_gym/HalfCar-v0", "suspension_gym/HalfCar-v1")
 REFERENCE = "CartPole-v1"
 TARGETS = {  # throughput targets: ratios to CartPole-v1's vector env under the same protocol
     "held": {"suspension_gym/QuarterCar-v0": 0.5, "suspension_gym/HalfCar-v0": 0.2},

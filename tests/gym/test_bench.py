@@ -34,3 +34,15 @@ def test_cli_entry_writes_json(tmp_path, capsys):
     assert run(args) == 0
     assert QC in capsys.readouterr().out
     assert json.loads(path.read_text())["vector"][QC]["2"]["env_steps_per_s"] > 0
+
+
+def test_v1_is_reported_next_to_v0():
+    from suspension_gym.envs.gym.bench import DEFAULT_ENVS
+
+    assert {"suspension_gym/QuarterCar-v1", "suspension_gym/HalfCar-v1"} <= set(DEFAULT_ENVS)
+    v1 = "suspension_gym/QuarterCar-v1"
+    result = run_env_benchmark((QC, v1), sizes=(4,), min_time=0.02, min_episodes=0.01)
+    ratio = result["v1_vs_v0"][v1]
+    rates = [result["vector"][e]["4"]["env_steps_per_s"] for e in (v1, QC)]
+    assert ratio["4"] == rates[0] / rates[1]
+    assert "QuarterCar-v1 / -v0" in result["table"]
