@@ -224,3 +224,38 @@ HalfCar-v0-ice:
   eval_freq: 25000
   eval_episodes: 16
   checkpoint_freq: 50000
+
+# Preview agent (issue 12, part 1): QuarterCar-v0's full-state agent plus the task's road
+# preview (25 heights 0.01-0.25 s ahead of the tyre from the default preview sensor: 2 mm
+# height noise, +5 cm distance error, 20 ms latency). The exact H2 preview controller
+# (`lqr-preview`) is linear in the state and the previewed heights, and with preview times in
+# seconds the sensor's latency is a fixed shift of those heights, so a linear actor can
+# express it; the critic is QuarterCar-v0's. The best periodic evaluation came at 10k steps
+# (45 % better than passive on the evaluation roads); after it the tyre-load ratio crept up
+# (0.21 -> 0.26 by 80k steps, a_w and travel unchanged), the drift seen on the limits task,
+# so the run is short and the best evaluation is what ships (the shipped agent comes from a
+# run of this entry stopped at 90k steps).
+suspension_gym/QuarterCarPreview-v0:
+  n_timesteps: 50000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    full_state: true
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+    road: {iso_classes: [C]}
+  learning_rate: lin_0.001
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
+  eval_freq: 10000
+  eval_episodes: 16
+  checkpoint_freq: 50000

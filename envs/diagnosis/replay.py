@@ -237,17 +237,18 @@ class Replayer:
         state = sim.equilibrium_state(road[:, 0])
         y = np.empty((n, t_max, len(sim.output_names)))
         y[:, 0] = sim.outputs(state.x, road[:, 0], np.zeros((n, nr)), np.zeros((n, force.shape[2])))
-        x = np.empty((n, t_max, sim.n_states)) if keep_states else None
-        if keep_states:
-            x[:, 0] = state.x
         direct = now is not None and _direct_inputs(sim)
+        record = keep_states or direct
+        x = np.empty((n, t_max, sim.n_states)) if record else None
+        if record:
+            x[:, 0] = state.x
         for k in range(t_max - 1):
             seg = road[:, k, None] + frac[None, :, None] * (road[:, k + 1] - road[:, k])[:, None]
             y[:, k + 1] = sim.step(state, seg, force[:, k])
-            if direct:
-                y[:, k + 1] = sim.outputs(state.x, now[0][:, k + 1], now[1][:, k + 1], now[2][:, k + 1])
-            if keep_states:
+            if record:
                 x[:, k + 1] = state.x
+        if direct:
+            y[:, 1:] = _direct_outputs(sim, x[:, 1:], [a[:, 1:] for a in now])
         ys = [y[b, :lengths[b]] for b in range(n)]
         return (ys, [x[b, :lengths[b]] for b in range(n)]) if keep_states else ys
 
@@ -286,17 +287,28 @@ class Replayer:
         frac = np.arange(sim.substeps + 1) / sim.substeps
         y = np.empty((n_seg, n_max + 1, len(sim.output_names)))
         y[:, 0] = sim.outputs(state.x, r0[:, 0], np.zeros((n_seg, nr)), np.zeros((n_seg, na)))
+        xs = np.empty((n_seg, n_max, sim.n_states)) if direct else None
         for k in range(n_max):
             seg = r0[:, k, None] + frac[None, :, None] * (r0[:, k + 1] - r0[:, k])[:, None]
             y[:, k + 1] = sim.step(state, seg, u[:, k])
             if direct:
-                y[:, k + 1] = sim.outputs(state.x, now[0][:, k + 1], now[1][:, k + 1], now[2][:, k + 1])
+                xs[:, k] = state.x
+        if direct:
+            y[:, 1:] = _direct_outputs(sim, xs, [a[:, 1:] for a in now])
         out = {i: np.empty((self.logs[i].n_samples, y.shape[2])) for i in idx}
         for j, (i, s, a, b) in enumerate(segs):
             if a == 0:
                 out[i][0] = y[j, 0]
             out[i][a + 1:b + 1] = y[j, a - s + 1:b - s + 1]
         return [out[i] for i in idx]
+
+
+def _direct_outputs(sim: Simulator, x: np.ndarray, now: list[np.ndarray]) -> np.ndarray:
+    """Outputs at states ``x`` (B, T, n) with the same-instant road, rate and force (B, T, .) of
+    sampled inputs, in one batched call."""
+    b, t = x.shape[:2]
+    y = sim.outputs(x.reshape(b * t, -1), *(a.reshape(b * t, -1) for a in now))
+    return y.reshape(b, t, -1)
 
 
 def propagate(x0: np.ndarray, phi_t: np.ndarray, drive: np.ndarray) -> np.ndarray:
