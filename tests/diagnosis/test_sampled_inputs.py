@@ -116,3 +116,19 @@ def test_held_command_logs_do_not_take_sampled_inputs(tmp_path, nominal, make_pa
     assert diag.chain is None and diag.selected is None
     single = next(s for s in diag.singles if s.names == ("sampled_inputs",))
     assert single.j_holdout > diag.gap_before["overall"] ** 2
+
+
+def test_control_check_treats_a_chain_only_variant_as_nominal(monkeypatch, nominal):
+    """The logs' reading (sampled inputs) is no change of the car: the control check designs no
+    augmented controller for it."""
+    from suspension_gym.envs.diagnosis import control_check as cc
+
+    designed = []
+    monkeypatch.setattr(cc, "design", lambda vehicle, *a, name="nominal", **k: designed.append(name) or name)
+    row = {"a_w": 1.0, "tyre_load": 0.1, "stable": True}
+    monkeypatch.setattr(cc, "predict", lambda ctrl, vehicle, road: dict(row))
+    monkeypatch.setattr(cc, "truth_run", lambda ctrl, truth, road: dict(row))
+    cc.control_check(None, nominal, Variant(nominal, sampled_inputs=True), road=object())
+    assert designed == ["nominal"]
+    cc.control_check(None, nominal, Variant(nominal, gain=-1.0, sampled_inputs=True), road=object())
+    assert designed == ["nominal", "nominal", "augmented"]
