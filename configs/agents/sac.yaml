@@ -131,9 +131,10 @@ QuarterCar-v0-limits:
 # (InWheelQuarterCar-v0 defaults, vehicle carsim_class_a_in_wheel_s400, 10 states). Full-state
 # agent as for QuarterCar-v0: the same sensors plus every state (chassis, arm, motor, wheel,
 # the two mount branches, Wk filter and road: what the LQR feeds back); the hyperparameters
-# are QuarterCar-v0's, the plant is linear and the LQR is again the bound without preview.
+# are QuarterCar-v0's but for the entropy target and the steps (below). The plant is linear
+# and the LQR is again the bound without preview.
 suspension_gym/InWheelQuarterCar-v0:
-  n_timesteps: 200000
+  n_timesteps: 100000
   n_envs: 4
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: false}
@@ -154,6 +155,11 @@ suspension_gym/InWheelQuarterCar-v0:
   train_freq: 1
   gradient_steps: 2
   learning_starts: 5000
+  # Less exploration noise than the automatic target (-1): with QuarterCar-v0's settings
+  # (target -1, 200k steps) the agent plateaued at ~85 % of the LQR's reward gain on the
+  # validation episodes from 40k steps on, no better than the optimised passive damper;
+  # with -3 it reached 91 % at 80k steps (the shipped agent, agents/models/.../in_wheel).
+  target_entropy: -3.0
   # A linear actor (the LQR is linear in these signals) and a small critic learn fastest.
   policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
   eval_freq: 10000

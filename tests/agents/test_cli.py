@@ -45,6 +45,24 @@ def test_shipped_agents_load_and_act():
         assert action.shape == (2, 1) and np.all(np.abs(action) <= 1.0)
 
 
+def test_in_wheel_shipped_agent_is_used_on_its_defaults():
+    import numpy as np
+
+    from suspension_gym.agents.catalog import shipped_for_task
+    from suspension_gym.agents.envtools import make_env
+
+    env_id = "suspension_gym/InWheelQuarterCar-v0"
+    runs, others = shipped_for_task(env_id)  # what demo and `evaluate --policies shipped` use
+    assert [r.name for r in runs] == ["in_wheel"] and not others
+    (agent,) = make_policies("shipped", env_id)
+    assert agent.env_id == env_id
+    env = make_env(env_id, 2, **agent.env_kwargs)
+    obs, _ = env.reset(seed=0)
+    agent.reset(env)
+    action = agent.act(obs)
+    assert action.shape == (2, 1) and np.all(np.abs(action) <= 1.0)
+
+
 @pytest.mark.parametrize("command", ["evaluate", "frontier"])
 def test_unknown_env_id_is_a_usage_error(command, tmp_path, capsys):
     assert main([command, "--env", "suspension_gym/Nope-v0", "--out", str(tmp_path)]) == 2
