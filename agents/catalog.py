@@ -52,9 +52,18 @@ def env_slug(env_id: str) -> str:
     return env_id.split("/")[-1]
 
 
+def trained_for(trained: str, env_id: str) -> bool:
+    """Whether an agent trained on ``trained`` runs on ``env_id``: the same id, or ``env_id``
+    is the -v1 of a -v0 (same observation and action spaces; only the tyre contact changed)."""
+    return trained == env_id or (env_id.endswith("-v1") and trained == env_id[:-3] + "-v0")
+
+
 def shipped_agents(env_id: str) -> list[Path]:
-    """Run directories of the shipped agents for ``env_id`` (sorted by name)."""
+    """Run directories of the shipped agents for ``env_id`` (sorted by name); a -v1 id without
+    agents of its own gets its -v0's (:func:`trained_for`)."""
     base = models_dir() / env_slug(env_id)
+    if not base.is_dir() and env_id.endswith("-v1"):
+        base = models_dir() / env_slug(env_id[:-3] + "-v0")
     return sorted(p for p in base.iterdir() if (p / "model.zip").is_file()) if base.is_dir() else []
 
 
@@ -134,7 +143,7 @@ def make_policy(name: str, env_id: str, env_kwargs: Mapping[str, Any] | None = N
     path = Path(name)
     if path.exists():
         agent = load_agent(path)
-        if agent.env_id and agent.env_id != env_id:
+        if agent.env_id and not trained_for(agent.env_id, env_id):
             raise ValueError(f"{name} was trained on {agent.env_id}, not {env_id}")
         return [agent]
     raise ValueError(f"unknown policy {name!r}: use one of {', '.join(BASELINES)}, 'shipped' "

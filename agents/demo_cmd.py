@@ -5,6 +5,10 @@ the passive vehicle, the optimised passive damper, skyhook, LQR and every agent 
 that environment and trained on its defaults (agents/models/<env>/...), prints the overview
 table and writes results.json, results.md and the plots to --out. No training needed; without
 the [train] extra (Stable-Baselines3) it runs the baselines alone and says so.
+
+The default environment is ``QuarterCar-v1``, whose tyre leaves the road instead of pulling
+on it (on the obstacles a -v0 tyre shows load ratios far below -1); the agents shipped for
+``QuarterCar-v0`` run on it unchanged (same observation and action spaces).
 """
 
 from __future__ import annotations
@@ -15,7 +19,8 @@ DEMO_POLICIES = "passive,optimised-passive,skyhook,lqr"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", default="suspension_gym/QuarterCar-v0", help="environment id")
+    parser.add_argument("--env", default="suspension_gym/QuarterCar-v1",
+                        help="environment id (default QuarterCar-v1: the tyre can leave the road)")
     parser.add_argument("--out", default="demo_results", help="output directory (default demo_results)")
     parser.add_argument("--seeds", type=int, default=3, help="seeds of the suite to use (default 3)")
     parser.add_argument("--policies", default=DEMO_POLICIES, help=f"baselines (default {DEMO_POLICIES})")

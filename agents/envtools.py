@@ -48,6 +48,15 @@ def core_of(env: Any):
     raise ValueError(f"{type(env).__name__} is not a suspension_gym environment")
 
 
+def linear_design(env: Any) -> bool:
+    """Whether the env's linear system (:func:`system_of`) is its dynamics, so that designs on
+    it (frequency responses, the LQR, the frontier) are exact: the vehicle has no nonlinear
+    effect, or its only one is the tyre lift-off of the -v1 ids, under which the linear system
+    is exact while every tyre is on the road (unilateral contact, rare on the default roads)."""
+    core = env if hasattr(env, "asm") else core_of(env)  # an env or its core
+    return core.asm.nominal.build().is_linear or core.asm.contact is not None
+
+
 def task_of(env: Any):
     """The env's :class:`~suspension_gym.envs.gym.task.Task` (reward, scales, termination)."""
     return core_of(env).task

@@ -153,7 +153,7 @@ def damping_sweep(env_id: str, suite: Suite, scenarios: Sequence[str],
     base = load_vehicle(core.options.vehicle)
     fields = damping_fields(base.params)
     nominal = np.array([getattr(base.params, f) for f in fields])
-    linear = core.asm.nominal.build().is_linear
+    linear = envtools.linear_design(core)
     out: dict[str, dict[str, Any]] = {}
     frontier = None
     bar = tqdm(total=len(scenarios) * len(factors), desc="damping sweep", disable=not progress, unit="run")

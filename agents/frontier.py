@@ -95,7 +95,7 @@ def _setup(env_id: str, env_kwargs: Mapping[str, Any] | None) -> _Setup:
     core = envtools.core_of(env)
     if core.options.actuator.type != "force":
         raise ValueError("the frontier is defined for the force-actuator env")
-    if not core.asm.nominal.build().is_linear:
+    if not envtools.linear_design(core):
         raise ValueError("the analytic frontier needs a linear vehicle model")
     _, (v_lo, v_hi) = envtools.road_distribution(env)
     corners = tuple(core.asm.corners)

@@ -105,7 +105,7 @@ def optimise_env_passive(env_id: str, env_kwargs: Mapping[str, Any] | None = Non
     base = load_vehicle(core.options.vehicle)
     if core.options.actuator.type != "force":
         raise ValueError("optimised passive damping is defined for the force-actuator env")
-    linear = core.asm.nominal.build().is_linear
+    linear = envtools.linear_design(core)
     method = ("frf" if linear else "simulation") if method == "auto" else method
     pinned = pinned_kwargs(env, env_kwargs)
     if method == "frf":

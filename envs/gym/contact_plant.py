@@ -176,7 +176,8 @@ class ContactPlant:
         x0 = cur[front:front + nx, cols].T
         road = (self._reduce @ cur[:nw, cols]).T.reshape(cols.size, modes.substeps + 1, lay.nr)
         force = cur[nw:nw + na, cols].T * self.u_scale
-        x, y, flight = modes.step(x0, road, force)
+        checks = nxt[front + self.n_out:, cols].T  # mu over the step in each one's mode
+        x, y, flight = modes.step(x0, road, force, self.mode[cols], checks)
         g = np.vstack([x.T, y.T, road[:, -1].T, cur[front - 2:front, cols]])
         nxt[front:front + self.n_out, cols] = lay.G @ g
         self.mode[cols] = flight @ modes.bits

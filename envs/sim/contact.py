@@ -137,7 +137,7 @@ class ContactModes:
         eye = np.eye(nv)
         E_r = [eye[nx + j * nr:nx + (j + 1) * nr] for j in range(S + 1)]
         E_w = eye[nx + (S + 1) * nr:]  # u then 1
-        damped = np.any(self.mu[:, nx + nr:nx + 2 * nr] != 0)
+        self._damped = damped = bool(np.any(self.mu[:, nx + nr:nx + 2 * nr] != 0))
         points = [(j, j - 1) for j in range(1, S + 1)]
         if damped:
             points = sorted(points + [(j, j) for j in range(S)], key=lambda p: (p[0], -p[1]))
@@ -184,8 +184,8 @@ class ContactModes:
         """``mu`` (M, n_tires) at points ``z`` (M, nz)."""
         return z @ self.mu.T
 
-    def step(self, x: np.ndarray, road: np.ndarray, force: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def step(self, x: np.ndarray, road: np.ndarray, force: np.ndarray, mode: np.ndarray | None = None,
+             checks: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advance vehicles by one control step; returns ``(x, y, flight)`` at its end.
 
         ``x`` (M, nx) states, ``road`` (M, S + 1, n_road) road heights [m] at the substep
@@ -197,7 +197,9 @@ class ContactModes:
         Each vehicle jumps with its mode's exact map from a substep boundary to the start of
         the substep in which ``mu`` first disagrees with that mode, walks that substep
         (:meth:`_substep`) and goes on from its end, so the cost grows with the number of
-        mode changes, not of substeps.
+        mode changes, not of substeps. ``mode`` (M,) and ``checks`` (M, n_tires * n_points):
+        the mode at the start and ``mu`` at the check points of the whole step in that mode
+        (:meth:`step_rows`), when the caller has them already.
         """
         S, h, nt = self.substeps, self.h, self.n_tires
         m_all = x.shape[0]
@@ -212,11 +214,14 @@ class ContactModes:
             vv = v[act]
             vv[:, :self.nx] = xb[act]
             j = at[act]
-            r0 = road[act, j]
-            z = np.hstack([xb[act], r0, (road[act, j + 1] - r0) / h, tail[act]])
-            fl = self.mu_of(z) < 0.0
-            m = fl @ self.bits
-            mus = np.matmul(self.tail_mu[m, j], vv[:, :, None])[:, :, 0].reshape(act.size, nt, -1)
+            if checks is not None:  # at the start of the step, in the given mode
+                m, fl, mus, checks = mode, self.flags[mode], checks.reshape(m_all, nt, -1), None
+            else:
+                r0 = road[act, j]
+                z = np.hstack([xb[act], r0, (road[act, j + 1] - r0) / h, tail[act]])
+                fl = self.mu_of(z) < 0.0
+                m = fl @ self.bits
+                mus = np.matmul(self.tail_mu[m, j], vv[:, :, None])[:, :, 0].reshape(act.size, nt, -1)
             changed = ((mus < 0.0) != fl[:, :, None]).any(axis=1) & self.point_valid[j]
             has = changed.any(axis=1)
             if not has.all():
@@ -227,7 +232,9 @@ class ContactModes:
             b = act[has]
             sub = self.point_substep[changed[has].argmax(axis=1)]
             xs = np.matmul(self.tail_x[m[has], j[has], sub], vv[has][:, :, None])[:, :, 0]
-            xb[b] = self._substep(xs, road[b, sub], road[b, sub + 1], tail[b])
+            # Without tyre damping a change is seen at a substep's end only: it lies inside.
+            xb[b] = self._substep(xs, road[b, sub], road[b, sub + 1], tail[b],
+                                  None if self._damped else m[has])
             at[b] = sub + 1
             done = at[b] >= S
             x_end[b[done]] = xb[b[done]]
@@ -238,9 +245,13 @@ class ContactModes:
         y = _apply(self.out, fl @ self.bits, z)
         return x_end, y, fl
 
-    def _substep(self, x: np.ndarray, r0: np.ndarray, r1: np.ndarray, tail: np.ndarray) -> np.ndarray:
+    def _substep(self, x: np.ndarray, r0: np.ndarray, r1: np.ndarray, tail: np.ndarray,
+                 changing: np.ndarray | None = None) -> np.ndarray:
         """States at the end of one substep from ``x`` at its start (road ``r0`` to ``r1``,
-        ``tail = [u, 1]``): in the mode ``mu`` gives, to the first grid time past each change."""
+        ``tail = [u, 1]``): in the mode ``mu`` gives, to the first grid time past each change.
+
+        ``changing``: the vehicles' modes at the start when each is known to change mode
+        within the substep (the search for the change then starts at once)."""
         F, h = self.grid, self.h
         x = np.array(x)
         rate = (r1 - r0) / h
@@ -250,16 +261,20 @@ class ContactModes:
         act = np.arange(x.shape[0])
         while act.size:
             z = np.hstack([x[act], here[act], rate[act], tail[act]])
-            fl = self.mu_of(z) < 0.0
-            m = fl @ self.bits
             rem = F - s[act]
-            xe = _apply(self.gmap, m * (F + 1) + rem, z)
-            ze = np.hstack([xe, r1[act], rate[act], tail[act]])
-            ok = ((self.mu_of(ze) < 0.0) == fl).all(axis=1)
-            x[act] = xe
-            if ok.all():
-                break
-            bad = ~ok
+            if changing is not None:
+                m, fl, changing = changing, self.flags[changing], None
+                bad = np.ones(act.size, dtype=bool)
+            else:
+                fl = self.mu_of(z) < 0.0
+                m = fl @ self.bits
+                xe = _apply(self.gmap, m * (F + 1) + rem, z)
+                ze = np.hstack([xe, r1[act], rate[act], tail[act]])
+                ok = ((self.mu_of(ze) < 0.0) == fl).all(axis=1)
+                x[act] = xe
+                if ok.all():
+                    break
+                bad = ~ok
             idx, zb, mb, flb, remb = act[bad], z[bad], m[bad], fl[bad], rem[bad]
             q = remb.copy()
             for mode in np.unique(mb):
