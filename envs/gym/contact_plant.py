@@ -99,8 +99,10 @@ class ContactPlant:
         return reorder(lay.G @ g), reorder(checks)
 
     def _views(self) -> None:
-        """The current output block and, for one vehicle, 1-D views for matrix-vector steps."""
-        self.out = self._bufs[self._cur][self.front:self.front + self.n_out]
+        """Each buffer's output block (:attr:`out` the current one) and, for one vehicle, its
+        1-D views for matrix-vector steps."""
+        self._outs = [b[self.front:self.front + self.n_out] for b in self._bufs]
+        self.out = self._outs[self._cur]
         self._vec = None
         if self._bufs[0].shape[1] == 1:
             nw = self.nw
@@ -109,8 +111,8 @@ class ContactPlant:
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
-        del state["out"]  # views of the current buffer; a pickle would copy them apart
-        del state["_vec"]
+        for key in ("out", "_outs", "_vec"):  # views of the buffers; a pickle would copy them apart
+            del state[key]
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -167,7 +169,7 @@ class ContactPlant:
             if bad is not None and bad.size:
                 self._fine(bad, cur, nxt)
         self._cur = 1 - self._cur
-        self._views()
+        self.out = self._outs[self._cur]
 
     def _fine(self, cols: np.ndarray, cur: np.ndarray, nxt: np.ndarray) -> None:
         """Vehicles ``cols`` again from the start of the step, each mode change located."""
