@@ -211,18 +211,20 @@ class ContactModes:
         rows = np.arange(m_all)
         act = rows
         while act.size:
-            vv = v[act]
-            vv[:, :self.nx] = xb[act]
             j = at[act]
             if checks is not None:  # at the start of the step, in the given mode
-                m, fl, mus, checks = mode, self.flags[mode], checks.reshape(m_all, nt, -1), None
+                vv, m, fl = v, mode, self.flags[mode]
+                changed = ((checks.reshape(m_all, nt, -1) < 0.0) != fl[:, :, None]).any(axis=1)
+                checks = None
             else:
+                vv = v[act]
+                vv[:, :self.nx] = xb[act]
                 r0 = road[act, j]
                 z = np.hstack([xb[act], r0, (road[act, j + 1] - r0) / h, tail[act]])
                 fl = self.mu_of(z) < 0.0
                 m = fl @ self.bits
                 mus = np.matmul(self.tail_mu[m, j], vv[:, :, None])[:, :, 0].reshape(act.size, nt, -1)
-            changed = ((mus < 0.0) != fl[:, :, None]).any(axis=1) & self.point_valid[j]
+                changed = ((mus < 0.0) != fl[:, :, None]).any(axis=1) & self.point_valid[j]
             has = changed.any(axis=1)
             if not has.all():
                 fin = ~has
@@ -277,11 +279,13 @@ class ContactModes:
                 bad = ~ok
             idx, zb, mb, flb, remb = act[bad], z[bad], m[bad], fl[bad], rem[bad]
             q = remb.copy()
-            for mode in np.unique(mb):
+            for mode in (mb[:1] if (mb == mb[0]).all() else np.unique(mb)):
                 sel = mb == mode
                 g = (zb[sel] @ self.mugrid[mode].T).reshape(-1, F + 1, self.n_tires)
                 changed = ((g < 0.0) != flb[sel][:, None, :]).any(axis=2)
-                changed &= (steps > 0) & (steps[None, :] <= remb[sel][:, None])
+                changed[:, 0] = False
+                if s[idx[sel]].any():  # the grid past the substep's end
+                    changed &= steps[None, :] <= remb[sel][:, None]
                 q[sel] = np.where(changed.any(axis=1), changed.argmax(axis=1), remb[sel])
             # To the first grid time past the change; the next pass takes the new mode.
             x[idx] = _apply(self.gmap, mb * (F + 1) + q, zb)

@@ -111,11 +111,21 @@ def _reference(core, actions: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-@pytest.mark.parametrize("env_id, steps", [(QC1, 35), (HC1, 45)])
-def test_fast_path_matches_solve_ivp_with_contact_events(env_id, steps, rng):
+def _damped_tyre():
+    vehicle = load_vehicle("carsim_class_a_quarter_car")
+    return {"vehicle": vehicle.replace(params=vehicle.params.replace(tire_damping=400.0))}
+
+
+@pytest.mark.parametrize("env_id, steps, kwargs, tol", [
+    (QC1, 35, {}, 5e-5), (HC1, 45, {}, 5e-5),
+    # Tyre damping: mu also depends on the road rate, which jumps at every substep boundary.
+    (QC1, 35, _damped_tyre(), 1e-3)])
+def test_fast_path_matches_solve_ivp_with_contact_events(env_id, steps, kwargs, tol, rng):
     """Wheels flying off a 75 mm step under random forces: every recorded signal agrees with
-    the event-located reference to 5e-5 of its range, and no tyre force is ever negative."""
-    env = _make(env_id, road=_step_down(), episode_length=steps * 0.01)
+    the event-located reference to ``tol`` of its range, and no tyre force is ever negative.
+    The mode changes are located on a grid of h / 128: about 1e-5 of the range for undamped
+    tyres, 5e-4 with tyre damping (the force then rises faster after a landing)."""
+    env = _make(env_id, road=_step_down(), episode_length=steps * 0.01, **kwargs)
     env.reset(seed=0)
     core = env.unwrapped.core
     calls = []
@@ -139,7 +149,7 @@ def test_fast_path_matches_solve_ivp_with_contact_events(env_id, steps, rng):
     for name, values in signals.items():
         expect = ref[:, names.index(name)]
         scale = max(1.0, float(np.abs(expect).max()))
-        assert np.abs(values[0] - expect).max() <= 5e-5 * scale, name
+        assert np.abs(values[0] - expect).max() <= tol * scale, name
 
 
 @pytest.mark.parametrize("env_id", V1_IDS)
