@@ -205,6 +205,10 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
             preview_gain = r["lqr-preview"] - r["passive"]
             c["lqr_preview_gain_recovered"] = (r[agent] - r["passive"]) / preview_gain
             c["reward_minus_lqr_preview"] = r[agent] - r["lqr-preview"]
+            paired_preview = _paired(rec, agent, "lqr-preview")
+            if paired_preview is not None:
+                c["reward_minus_lqr_preview_ci_low"] = paired_preview["ci_low"]
+                c["reward_minus_lqr_preview_ci_high"] = paired_preview["ci_high"]
         paired = _paired(rec, agent, "lqr")
         if paired is not None:
             # Same test episodes for both: the per-episode difference removes the road-to-road
