@@ -231,7 +231,7 @@ HalfCar-v0-ice:
   eval_episodes: 16
   checkpoint_freq: 50000
 
-# Preview agent (issue 12, part 1): QuarterCar-v0's full-state agent plus the task's road
+# Preview agent: QuarterCar-v0's full-state agent plus the task's road
 # preview (25 heights 0.01-0.25 s ahead of the tyre from the default preview sensor: 2 mm
 # height noise, +5 cm distance error, 20 ms latency). The exact H2 preview controller
 # (`lqr-preview`) is linear in the state and the previewed heights, and with preview times in
