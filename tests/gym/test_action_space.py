@@ -15,7 +15,8 @@ from suspension_gym.envs.gym.action_space import ActionBox
 @pytest.mark.parametrize("make", [
     lambda: gym.make("suspension_gym/HalfCar-v0").action_space,
     lambda: gym.make_vec("suspension_gym/QuarterCar-v0", num_envs=5).action_space,
-    lambda: ActionBox(np.array([-1.0, 0.0]), np.array([2.0, 3.0]), dtype=np.float32),
+    lambda: ActionBox(np.array([-1.0, 0.0], dtype=np.float32), np.array([2.0, 3.0], dtype=np.float32),
+                      dtype=np.float32),
 ])
 def test_samples_are_box_samples_bit_for_bit(make):
     space = make()
