@@ -10,8 +10,8 @@ largest ``|deflection|`` and ``sum |F v|`` (actuator energy). Each step adds one
 an end reads the sums of the vehicles that end.
 
 Same definitions as :mod:`.metrics` (``rms = sqrt(sum x^2 / T)``, ``vdv = (sum a^4 / fs)^(1/4)``,
-``rms(F_dyn) / F_static``): the two agree to rounding (summation order), which the tests hold
-against each other and against the comfort module.
+``rms(F_dyn) / F_static``), combined into the metrics by the same :func:`.metrics.assemble`:
+the two agree to rounding (summation order), which the tests hold against each other.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .layout import Layout
+from .metrics import assemble
 
 
 class EpisodeSums:
@@ -83,21 +84,8 @@ class EpisodeSums:
         t = np.asarray(steps, dtype=float)
         nc, nk = self.nc, self.nk
         sq = self.squares[:, idx]
-        aw = np.sqrt(sq[:nc] / t)
-        dose = (self.fourth[:, idx] * dt) ** 0.25
-        out: dict[str, np.ndarray] = {"a_w_rms": np.sqrt(np.mean(aw * aw, axis=0)), "vdv": dose.max(axis=0)}
-        if nc > 1:
-            out.update({f"a_w_rms_{s[:-2]}": aw[k] for k, s in enumerate(self.comfort)})
-            out.update({f"vdv_{s[:-2]}": dose[k] for k, s in enumerate(self.comfort)})
-        tyre = np.sqrt(sq[nc:nc + nk] / t) / static_loads
-        travel = self.max_abs[:, idx]
-        out["tire_load_ratio_rms"] = np.sqrt(np.mean(tyre * tyre, axis=0))
-        out["max_travel"] = travel.max(axis=0)
-        if nk > 1:
-            out.update({f"tire_load_ratio_rms{c}": tyre[k] for k, c in enumerate(self.corners)})
-            out.update({f"max_travel{c}": travel[k] for k, c in enumerate(self.corners)})
-        out["actuator_energy"] = self.power[:, idx].sum(axis=0) * dt
-        out["actuator_rms_force"] = np.sqrt((sq[nc + nk:] / t).sum(axis=0) / nk)
-        out["clipped_actions"] = np.asarray(clipped, dtype=float)
-        out["episode_steps"] = t
-        return out
+        return assemble(self.comfort, self.corners, aw=np.sqrt(sq[:nc] / t),
+                        dose=(self.fourth[:, idx] * dt) ** 0.25,
+                        tyre=np.sqrt(sq[nc:nc + nk] / t) / static_loads, travel=self.max_abs[:, idx],
+                        energy=self.power[:, idx] * dt, force_ms=sq[nc + nk:] / t,
+                        clipped=clipped, steps=t)

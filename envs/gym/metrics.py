@@ -51,33 +51,45 @@ def episode_metrics(signals: dict[str, np.ndarray], comfort: tuple[str, ...], co
     suffixes; ``static_loads``: (n_corners,) or (n_corners, M) static tyre loads [N];
     ``clipped``: (M,) clipped action elements. Returns ``{key: (M,) array}``.
     """
-    out: dict[str, np.ndarray] = {}
-    aw = {s: rms(signals[s], axis=axis) for s in comfort}
-    doses = {s: vdv(signals[s], 1.0 / dt, axis=axis) for s in comfort}
-    out["a_w_rms"] = np.sqrt(np.mean([v * v for v in aw.values()], axis=0))
-    out["vdv"] = np.max(list(doses.values()), axis=0)
-    if len(comfort) > 1:
-        out.update({f"a_w_rms_{s[:-2]}": v for s, v in aw.items()})
-        out.update({f"vdv_{s[:-2]}": v for s, v in doses.items()})
     loads = np.asarray(static_loads, dtype=float)
-    tyre = {c: dynamic_tyre_load_ratio(signals[f"tire_force{c}"], loads[k], axis=axis)
-            for k, c in enumerate(corners)}
-    travel = {c: np.asarray(suspension_travel_stats(signals[f"susp_defl{c}"], axis=axis).max_abs)
-              for c in corners}
-    out["tire_load_ratio_rms"] = np.sqrt(np.mean([v * v for v in tyre.values()], axis=0))
-    out["max_travel"] = np.max(list(travel.values()), axis=0)
+    force = [signals[f"actuator_force{c}"] for c in corners]
+    return assemble(
+        comfort, corners,
+        aw=np.array([rms(signals[s], axis=axis) for s in comfort]),
+        dose=np.array([vdv(signals[s], 1.0 / dt, axis=axis) for s in comfort]),
+        tyre=np.array([dynamic_tyre_load_ratio(signals[f"tire_force{c}"], loads[k], axis=axis)
+                       for k, c in enumerate(corners)]),
+        travel=np.array([suspension_travel_stats(signals[f"susp_defl{c}"], axis=axis).max_abs
+                         for c in corners]),
+        energy=np.array([_sum_abs_product(f, signals[f"susp_vel{c}"], axis) * dt
+                         for f, c in zip(force, corners)]),
+        force_ms=np.array([rms(f, axis=axis) ** 2 for f in force]),
+        clipped=clipped, steps=np.full(np.shape(clipped), float(np.shape(force[-1])[axis])))
+
+
+def assemble(comfort: tuple[str, ...], corners: tuple[str, ...], *, aw: np.ndarray, dose: np.ndarray,
+             tyre: np.ndarray, travel: np.ndarray, energy: np.ndarray, force_ms: np.ndarray,
+             clipped: np.ndarray, steps: np.ndarray) -> dict[str, np.ndarray]:
+    """The metrics dict (keys of :func:`metric_names`, in that order) from per-signal values.
+
+    ``aw``, ``dose``: (n_comfort, M) RMS [m/s^2] and VDV [m/s^1.75] per comfort signal;
+    ``tyre``, ``travel``, ``energy``, ``force_ms``: (n_corners, M) RMS dynamic / static tyre
+    load [-], largest ``|deflection|`` [m], ``sum |F v| dt`` [J] and mean square actuator force
+    [N^2] per corner; ``clipped``, ``steps``: (M,). Shared by the records and the running sums.
+    """
+    out: dict[str, np.ndarray] = {"a_w_rms": np.sqrt(np.mean(aw * aw, axis=0)), "vdv": np.max(dose, axis=0)}
+    if len(comfort) > 1:
+        out.update({f"a_w_rms_{s[:-2]}": aw[k] for k, s in enumerate(comfort)})
+        out.update({f"vdv_{s[:-2]}": dose[k] for k, s in enumerate(comfort)})
+    out["tire_load_ratio_rms"] = np.sqrt(np.mean(tyre * tyre, axis=0))
+    out["max_travel"] = np.max(travel, axis=0)
     if len(corners) > 1:
-        out.update({f"tire_load_ratio_rms{c}": v for c, v in tyre.items()})
-        out.update({f"max_travel{c}": v for c, v in travel.items()})
-    energy, square = 0.0, 0.0
-    for c in corners:
-        force, vel = signals[f"actuator_force{c}"], signals[f"susp_vel{c}"]
-        energy = energy + _sum_abs_product(force, vel, axis) * dt
-        square = square + rms(force, axis=axis) ** 2
-    out["actuator_energy"] = energy
-    out["actuator_rms_force"] = np.sqrt(square / len(corners))
+        out.update({f"tire_load_ratio_rms{c}": tyre[k] for k, c in enumerate(corners)})
+        out.update({f"max_travel{c}": travel[k] for k, c in enumerate(corners)})
+    out["actuator_energy"] = np.sum(energy, axis=0)
+    out["actuator_rms_force"] = np.sqrt(np.sum(force_ms, axis=0) / len(corners))
     out["clipped_actions"] = np.asarray(clipped, dtype=float)
-    out["episode_steps"] = np.full(np.shape(clipped), float(np.shape(force)[axis]))
+    out["episode_steps"] = np.asarray(steps, dtype=float)
     return out
 
 
