@@ -112,3 +112,12 @@ def test_preview_sensitivity_shares_are_of_the_ideal_sensors_gain():
     text = ps.markdown(res)
     # shares over the row's own passive car (-900), of the ideal row's gain (600)
     assert "| noisy | -900.0 ±1.0 | -700.0 ±1.0 (33.3 %) | -550.0 ±1.0 (58.3 %) |" in text
+
+
+def test_preview_sensitivity_needs_two_episodes_for_an_interval(tmp_path, capsys):
+    from suspension_gym.agents import preview_sensitivity as ps
+
+    with pytest.raises(SystemExit) as err:
+        ps.main(["--test-episodes", "1", "--out", str(tmp_path)])
+    assert err.value.code == 2 and "at least 2" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
