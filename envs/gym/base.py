@@ -15,6 +15,7 @@ from .action_space import ActionBox
 from .config import EnvDefaults, parse_options
 from .core import BatchedSuspension, StepResult
 from .episode_roads import EpisodeRoad
+from .single_step import SingleStep, info_dict
 
 _ROW0 = np.zeros(1, dtype=np.int64)
 _MAX_FRAMES = 16
@@ -108,6 +109,7 @@ class SuspensionEnv(CoreDescription, gym.Env[np.ndarray, np.ndarray]):
         self._rec_rows = np.array(lay.rec_rows)
         self._info_keys = ("reward_comfort", "reward_road_holding", "reward_effort", "reward_travel",
                            "reward_liftoff", "reward_termination", "action_clipped", *lay.rec_names)
+        self._fast = SingleStep(self.core) if SingleStep.applies(self.core) else None
 
     # --- description ---------------------------------------------------------------------
     def episode_road(self) -> EpisodeRoad:
@@ -131,6 +133,13 @@ class SuspensionEnv(CoreDescription, gym.Env[np.ndarray, np.ndarray]):
     def step(self, action):
         if self._ended:
             raise ResetNeeded("the episode has ended (or never started): call reset() first")
+        if (self._fast is not None and type(action) is np.ndarray and action.dtype.kind == "f"
+                and action.shape == self._shape):
+            res = self._fast.step(action)
+            if res is not None:  # else an action to clip or refuse: the general step below
+                obs, reward, terminated, truncated, values, metrics = res
+                self._ended = terminated or truncated
+                return obs, reward, terminated, truncated, info_dict(self._info_keys, values, metrics)
         a = np.array(action, dtype=np.float64, ndmin=2)
         if a.shape != self._shape2:
             raise ValueError(f"action must have shape {self._shape}, got {np.shape(action)}")
@@ -168,4 +177,9 @@ class SuspensionEnv(CoreDescription, gym.Env[np.ndarray, np.ndarray]):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_renderer"] = None  # matplotlib figures do not pickle; redrawn on demand
+        state["_fast"] = None  # views of the core's buffers: rebuilt on the copy
         return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._fast = SingleStep(self.core) if SingleStep.applies(self.core) else None
