@@ -133,6 +133,12 @@ class Attributor:
         self.base: list[Term] = []
         """Terms applied under every explanation and not fitted by it: the measurement chain
         (:func:`.candidates.measurement_candidate`) once the selection has chosen it."""
+        self.pool: Any = None
+        """A :class:`.parallel.FitPool` for the independent fits, or ``None`` (serial)."""
+
+    def __getstate__(self) -> dict:
+        # A worker's copy fits serially and has no progress bar of its own.
+        return {**self.__dict__, "progress": None, "pool": None}
 
     # --- building blocks -------------------------------------------------------------
     def compose(self, terms: list[Term]) -> Variant:
@@ -258,6 +264,19 @@ class Attributor:
         j_hold, gap_hold, noise = self.score_holdout(fitted, max_step)
         return Scored(fitted, gap_fit["overall"] ** 2, j_hold, gap_hold, gap_fit, noise, 0, intervals=ci)
 
+    def fit_many(self, jobs: list[tuple[list[Term], dict]], labels: list[str]) -> list[Scored]:
+        """:meth:`fit` of every ``(terms, keyword arguments)`` job, in order, in the pool's
+        workers when there is one (the same results: fits are deterministic)."""
+        if self.pool is None or len(jobs) < 2:
+            out = []
+            for (terms, kwargs), label in zip(jobs, labels):
+                self.tick(label)
+                out.append(self.fit(terms, **kwargs))
+            return out
+        out = list(self.pool.fits(jobs, done=lambda i: self.tick(labels[i])))
+        self.evaluations += sum(s.evaluations for s in out)
+        return out
+
     # --- selection helpers -------------------------------------------------------------
     def screen(self, current: Scored, pool: list[str], by_name: dict[str, Scored]) -> dict[str, float]:
         """How much of the current fit ``J`` each candidate of ``pool`` could remove.
@@ -268,14 +287,20 @@ class Attributor:
         One replay per candidate instead of a fit.
         """
         base = self._objective(current.terms, self.fit_set, self._step(current.terms))
-        scores = {}
+        trials = []
         for n in pool:
             solo = by_name[n].terms[0]
             values = dict(solo.values)
             if solo.candidate.kind in ("parameter", "gain"):
                 values = {s.name: 1.1 * s.grid[0] for s in solo.candidate.specs}
-            terms = [*current.terms, Term(solo.candidate, values)]
-            r = self._objective(terms, self.fit_set, self._step(terms))
+            trials.append([*current.terms, Term(solo.candidate, values)])
+        if self.pool is not None and len(trials) > 1:
+            replays = self.pool.objectives(trials)
+            self.evaluations += len(trials)
+        else:
+            replays = [self._objective(terms, self.fit_set, self._step(terms)) for terms in trials]
+        scores = {}
+        for n, r in zip(pool, replays):
             if base is None or r is None:
                 scores[n] = 0.0
                 continue

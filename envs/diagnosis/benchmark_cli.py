@@ -38,6 +38,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="independent: only these kinds (none, single, pair, sensor, unexplained, half)")
     parser.add_argument("--workers", type=int, default=1, metavar="N",
                         help="independent: cases run in N processes (default 1; results do not depend on N)")
+    parser.add_argument("--fit-workers", type=int, default=1, metavar="N",
+                        help="independent: processes of each diagnosis's own fits (default 1; results do not "
+                             "depend on N; the per-diagnosis time on 2 cores is measured with 2)")
     parser.add_argument("--half-vehicle", default=None,
                         help="independent: nominal half car (default ford_ka_ev_half_car or seed001_ev)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
@@ -94,6 +97,8 @@ def run_independent(args: argparse.Namespace) -> int:
                          f"got {args.rate}")
     if args.workers < 1:
         raise ValueError(f"--workers must be at least 1, got {args.workers}")
+    if args.fit_workers < 1:
+        raise ValueError(f"--fit-workers must be at least 1, got {args.fit_workers}")
     seeds = _seeds(args.seed)
     kinds = [k.strip() for k in args.kinds.split(",") if k.strip()] if args.kinds else None
     plan = select_cases(args.cases, kinds)
@@ -116,7 +121,7 @@ def run_independent(args: argparse.Namespace) -> int:
                          keep_logs=out / "cases" if args.keep_logs else None, done=done,
                          progress=not args.no_progress,
                          on_case=lambda rs: write_family(rs, summarize(rs), out, settings),
-                         control=args.control_check)
+                         control=args.control_check, fit_workers=args.fit_workers)
     summary = summarize(results)
     paths = write_family(results, summary, out, settings)
     print(format_confusion(results))
@@ -145,8 +150,8 @@ def run(args: argparse.Namespace) -> int:
         args.seed = int(args.seed)
     except ValueError:
         raise ValueError("--family catalogue takes an integer --cases and a single integer --seed") from None
-    if args.kinds or args.workers != 1:
-        raise ValueError("--kinds and --workers apply to the independent family only")
+    if args.kinds or args.workers != 1 or args.fit_workers != 1:
+        raise ValueError("--kinds, --workers and --fit-workers apply to the independent family only")
     if args.cases < 1:
         raise ValueError(f"--cases must be at least 1, got {args.cases}")
     if not 5 <= args.duration <= 600:

@@ -28,23 +28,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="comma-separated candidates to try (default: all that apply)")
     parser.add_argument("--max-effects", type=int, default=3, metavar="N",
                         help="most effects selected together (default 3)")
+    parser.add_argument("--workers", type=int, default=None, metavar="N",
+                        help="processes for the independent fits (default: the CPUs available, at most 4; "
+                             "the result does not depend on N)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
     from .attribution import SelectionRules
     from .diagnose import DiagnosisSettings, diagnose_files
+    from .parallel import default_workers
     from .report import summary_gap, write_report
 
     if not args.skip >= 0:
         raise ValueError(f"--skip must be non-negative, got {args.skip}")
     if args.max_effects < 1:
         raise ValueError(f"--max-effects must be at least 1, got {args.max_effects}")
+    workers = default_workers() if args.workers is None else args.workers
+    if workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {workers}")
     cands = None
     if args.candidates:
         cands = tuple(c.strip() for c in args.candidates.split(",") if c.strip())
     settings = DiagnosisSettings(skip=args.skip, candidates=cands,
-                                 rules=SelectionRules(max_effects=args.max_effects))
+                                 rules=SelectionRules(max_effects=args.max_effects), workers=workers)
     diag = diagnose_files(args.fit, args.holdout, settings, progress=not args.no_progress)
     paths = write_report(diag, args.out)
     sel = ", ".join(diag.selected.names) if diag.selected is not None else "none"

@@ -21,6 +21,7 @@ from .dataset import LogSet
 from .gap import gap_dict, noise_floor
 from .localize import bands, regimes, windows
 from .logs import MeasuredLog, check_compatible, read_log
+from .parallel import FitPool
 from .replay import Replay
 from .selection import select
 from .variant import Variant
@@ -45,6 +46,12 @@ class DiagnosisSettings:
     names it)."""
     rules: SelectionRules = field(default_factory=SelectionRules)
     """Selection thresholds."""
+    workers: int = 1
+    """Processes for the independent fits (:mod:`.parallel`); the result does not depend on it."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.workers, int) or self.workers < 1:
+            raise ValueError(f"workers must be a positive integer, got {self.workers!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +152,12 @@ def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
     with tqdm(total=None, desc="diagnose", unit="fit", disable=not progress, leave=False) as bar:
         attributor = Attributor(nominal, fit, hold, settings.rules, progress=bar)
         pool = [*cands, *chain]
-        singles, selected, steps, noise = select(attributor, pool, j0, noise)
+        if settings.workers > 1:
+            with FitPool(attributor, settings.workers) as attributor.pool:
+                singles, selected, steps, noise = select(attributor, pool, j0, noise)
+            attributor.pool = None
+        else:
+            singles, selected, steps, noise = select(attributor, pool, j0, noise)
     chain = None
     if selected is not None and any(t.candidate.kind == "chain" for t in selected.terms):
         # The measurement chain competes with the vehicle candidates in the selection (a delay

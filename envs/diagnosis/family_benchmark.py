@@ -145,10 +145,12 @@ def run_case(
     candidates: tuple[str, ...] | None = None,
     keep: bool = False,
     control: bool = False,
+    fit_workers: int = 1,
 ) -> dict[str, Any]:
     """Generate, diagnose and score case ``index`` of :data:`CASE_PLAN` for ``seed``.
 
-    ``control``: add the control check (:func:`control_entry`) under ``"control"``.
+    ``control``: add the control check (:func:`control_entry`) under ``"control"``;
+    ``fit_workers``: processes of the diagnosis itself (:mod:`.parallel`).
     """
     from .diagnose import DiagnosisSettings, diagnose_files
     from .report import build_report
@@ -164,7 +166,7 @@ def run_case(
         diag = diagnose_files(
             [truth["paths"]["fit"]],
             [truth["paths"]["holdout"]],
-            DiagnosisSettings(candidates=candidates),
+            DiagnosisSettings(candidates=candidates, workers=fit_workers),
             progress=False,
         )
         seconds = time.perf_counter() - t0
@@ -238,6 +240,7 @@ def run_family(
     progress: bool = True,
     on_case: Callable[[list[dict]], None] | None = None,
     control: bool = False,
+    fit_workers: int = 1,
 ) -> list[dict]:
     """Run every (seed, case) not already in ``done``; returns all results, sorted by seed and case.
 
@@ -258,6 +261,7 @@ def run_family(
         candidates=candidates,
         keep=keep_logs is not None,
         control=control,
+        fit_workers=fit_workers,
     )
     if control:
         from .control_check import check_result

@@ -38,6 +38,9 @@ from .variant import delayed_command
 
 RK4_MAX_STEP = 2.5e-3
 """Longest RK4 step of a replay [s]; the road is linear inside a log interval anyway."""
+NONLINEAR_CACHE = 8
+"""Nonlinear replays kept (oldest dropped first); the outputs of a cached replay are never
+modified (:meth:`.dataset.LogSet.predict_variant` maps copies)."""
 RK4_STEP_FACTOR = 6.0
 """Replay RK4 step over the core's default one: its ``h |lambda|max <= 0.25`` becomes 1.5,
 inside RK4's stability limit (2.78); the stiffest modes (friction stick, lag) decay fast."""
@@ -121,6 +124,7 @@ class Replayer:
         self._groups = [(dt, idx) for dt, idx in groups.items()]
         self._linear_cache: dict[str, Replay] = {}
         self._state_cache: dict[str, list[np.ndarray]] = {}
+        self._nonlinear_cache: dict[tuple, Replay] = {}
 
     # --- public ----------------------------------------------------------------------
     def run(self, vehicle: Vehicle, gain: float = 1.0, mode: str = "auto",
@@ -138,6 +142,12 @@ class Replayer:
         if model.is_linear:
             return self._linear(vehicle, gain, delay, sampled)[0]
         h = rk4_step(vehicle) if max_step is None else max_step
+        # Sensor and output-chain candidates change only the replay's outputs: a fit or score
+        # test of one of them on top of a nonlinear explanation replays the same vehicle again.
+        key = (_key(vehicle, gain, delay, sampled), float(h), mode)
+        cached = self._nonlinear_cache.get(key)
+        if cached is not None:
+            return cached
         outputs: list[np.ndarray | None] = [None] * len(self.logs)
         for dt, idx in self._groups:
             sim = Simulator(model, dt, substeps=max(1, math.ceil(dt / h - 1e-9)), method="rk4")
@@ -147,7 +157,12 @@ class Replayer:
                 ys = self._segmented(sim, vehicle, gain, idx, delay, sampled)
             for i, y in zip(idx, ys):
                 outputs[i] = y
-        return Replay(tuple(model.output_names), outputs)
+        replay = Replay(tuple(model.output_names), outputs)
+        if NONLINEAR_CACHE > 0:
+            while len(self._nonlinear_cache) >= NONLINEAR_CACHE:
+                self._nonlinear_cache.pop(next(iter(self._nonlinear_cache)))
+            self._nonlinear_cache[key] = replay
+        return replay
 
     # --- linear models ---------------------------------------------------------------
     def _linear(self, vehicle: Vehicle, gain: float, delay: float = 0.0, sampled: bool = False

@@ -51,12 +51,9 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
             top = max(scores.values(), default=0.0)
             ranked = [n for n in sorted(scores, key=lambda n: -scores[n])
                       if scores[n] > rules.screen_fraction * top][:rules.top_k]
-            trials = []
-            for n in ranked:
-                att.tick(f"{'+'.join(chosen)}+{n}")
-                solo = by_name[n].terms[0]
-                trials.append(att.fit([*current.terms, Term(solo.candidate, dict(solo.values))],
-                                      grid_for=n, free={n}, max_nfev=rules.joint_nfev))
+            jobs = [([*current.terms, Term(by_name[n].terms[0].candidate, dict(by_name[n].terms[0].values))],
+                     {"grid_for": n, "free": {n}, "max_nfev": rules.joint_nfev}) for n in ranked]
+            trials = att.fit_many(jobs, [f"{'+'.join(chosen)}+{n}" for n in ranked])
         if not trials:
             break
         best = min(trials, key=lambda s: _penalised(s, att, j_noise))
@@ -139,10 +136,12 @@ def _best_pair(att: Attributor, singles: list[Scored], j_nominal: float, j_noise
                steps: list[dict]) -> Scored | None:
     """The best jointly fitted pair whose members are both needed and relevant."""
     best = None
-    for a, b in _pair_pool(att, singles, j_nominal):
-        att.tick(f"pair {a.names[0]}+{b.names[0]}")
-        pair = att.fit([Term(a.terms[0].candidate, dict(a.terms[0].values)),
-                        Term(b.terms[0].candidate, dict(b.terms[0].values))], max_nfev=att.rules.joint_nfev)
+    pool = _pair_pool(att, singles, j_nominal)
+    jobs = [([Term(a.terms[0].candidate, dict(a.terms[0].values)),
+              Term(b.terms[0].candidate, dict(b.terms[0].values))], {"max_nfev": att.rules.joint_nfev})
+            for a, b in pool]
+    fitted = att.fit_many(jobs, [f"pair {a.names[0]}+{b.names[0]}" for a, b in pool])
+    for (a, b), pair in zip(pool, fitted):
         # Each member must be needed: the pair must beat either member alone by the threshold.
         needed = all(alone.j_holdout - pair.j_holdout > att.rules.threshold(alone.j_holdout, j_noise, k)
                      for alone, k in ((a, b.n_params), (b, a.n_params))) and not pair.irrelevant(att.nominal)
@@ -164,10 +163,8 @@ def select(att: Attributor, candidates: list[Candidate], j_nominal: float, noise
     steps; the noise floor).
     """
     rules = att.rules
-    singles = []
-    for cand in candidates:
-        att.tick(cand.name)
-        singles.append(att.fit([Term(cand, dict(cand.starts()[0]))], grid_for=cand.name))
+    singles = att.fit_many([([Term(cand, dict(cand.starts()[0]))], {"grid_for": cand.name})
+                            for cand in candidates], [cand.name for cand in candidates])
     singles.sort(key=lambda s: s.j_holdout)
     noise = gap_dict({c: min([v, *(s.noise["channels"][c] for s in singles)])
                       for c, v in noise["channels"].items()})
