@@ -153,6 +153,9 @@ class VehicleModel:
         put = object.__setattr__
         put(self, "_struts", np.flatnonzero(struts))
         put(self, "_tires", np.flatnonzero(tires))
+        # Views instead of copies in the force laws (the RK4 replays call them ~10^6 times).
+        put(self, "_strut_cols", _columns(self._struts))
+        put(self, "_tire_cols", _columns(self._tires))
         put(self, "_Ga", Ga)
         put(self, "_minv", 1.0 / self.mass)
         put(self, "_has_lag", has_lag)
@@ -230,15 +233,16 @@ class VehicleModel:
 
         ``flight`` (with ``linear``): tyres off the road, whose total force is zero (dynamic
         force = static load); the other elements follow their linear law."""
-        f = d * self.k + dd * self.c
+        f = d * self.k
+        f += dd * self.c
         if linear:
             if flight is not None:
                 t = self._tires[flight]
                 f[:, t] = self._static_load[t]
             return f
         fx = self.effects
-        s = self._struts
-        if s.size:
+        s = self._strut_cols
+        if self._struts.size:
             ds, dds = d[:, s], dd[:, s]
             if fx.damper_asymmetry is not None:
                 da = fx.damper_asymmetry
@@ -251,8 +255,8 @@ class VehicleModel:
                 bs = fx.bump_stop
                 f[:, s] += (bs.stiffness * np.minimum(ds + bs.clearance, 0.0)
                             + bs.rebound_stiffness * np.maximum(ds - bs.rebound_clearance, 0.0))
-        t = self._tires
-        if t.size:
+        t = self._tire_cols
+        if self._tires.size:
             w = self._static_load[t]
             if fx.tire_contact is not None:
                 tc = fx.tire_contact
@@ -399,3 +403,10 @@ class VehicleModel:
         B = np.hstack([(xd - xd0).T, xd0.T])
         D = np.hstack([(y - y0).T, y0.T])
         return StateSpace(A, B, C, D, self.state_names, (*self.input_names, "one"), self.output_names)
+
+
+def _columns(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice when it is a contiguous run (indexing then gives views), else itself."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
