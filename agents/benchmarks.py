@@ -22,6 +22,8 @@ preview       QuarterCarPreview-v0 defaults (0.25 s road     >= 90 % of lqr-prev
               preview through its noisy, late sensor),       gain; a_w >= 35 % below the
               full-state agent                               reward-optimal passive damper
                                                              at no worse tyre load
+preview_      QuarterCarPreview-v0, reward road_holding      the same, the damper being the
+comfort       0.1, effort 0.3 (comfort-weighted)             default task's reward optimum
 ============  =============================================  ==============================
 
 ``--train`` trains the agents (the same code as ``suspension-gym train``) into
@@ -51,6 +53,7 @@ EXPERIMENTS: dict[str, str] = {
     "halfcar_ev": "suspension_gym/HalfCar-v0",
     "in_wheel": "suspension_gym/InWheelQuarterCar-v0",
     "preview": "suspension_gym/QuarterCarPreview-v0",
+    "preview_comfort": "QuarterCarPreview-v0-comfort",
 }
 """Experiment name -> key in configs/agents/sac.yaml."""
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
@@ -58,6 +61,10 @@ BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optim
 NONLINEAR_BASELINES = ("passive", "optimised-passive", "lqr")
 """For the RK4 (nonlinear) experiment: simulation-based tuning of every baseline would take
 longer than training the agent on two cores."""
+DEFAULT_REWARD_PASSIVE = "optimised-passive-default-reward"
+"""The damper that minimises the reward of the task's defaults (``reward`` keyword left out):
+the comparator of an experiment whose reward is weighted differently, since its own
+``optimised-passive`` is the optimum of its own weights."""
 METRICS = ("a_w_rms", "tire_load_ratio_rms", "max_travel", "actuator_rms_force", "mtvv")
 
 
@@ -109,9 +116,11 @@ def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 
         run_dir = shipped if (shipped / "model.zip").is_file() else run_dir
     task_kwargs = {k: v for k, v in kwargs.items() if k not in ("observations", "full_state")}
     baselines = NONLINEAR_BASELINES if "effects" in task_kwargs else BASELINES
-    if name == "preview":
+    if name.startswith("preview"):
         baselines = (*baselines, "lqr-preview")
     policies = make_policies(",".join(baselines), env_id, task_kwargs)
+    if "reward" in task_kwargs:
+        policies.append(default_reward_passive(env_id, task_kwargs))
     record: dict[str, Any] = {"env_id": env_id, "env_kwargs": task_kwargs, "n_test": n_test, "policies": {}}
     if (run_dir / "model.zip").is_file():
         for label, file in (("agent", None), ("agent-best", "best_model.zip")):
@@ -132,6 +141,18 @@ def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 
     record["wall_time_s"] = time.time() - t0
     record["claims"] = claims(name, record)
     return record
+
+
+def default_reward_passive(env_id: str, task_kwargs: dict):
+    """The passive damper optimal for the reward of the task's defaults (the ``reward`` keyword
+    left out), as a policy named :data:`DEFAULT_REWARD_PASSIVE`. The reward normalisers do not
+    depend on the weights, so the policy scores on ``task_kwargs``' own reward like the others."""
+    from .tuning import optimise_env_passive
+
+    defaults = {k: v for k, v in task_kwargs.items() if k != "reward"}
+    _, policy = optimise_env_passive(env_id, defaults, "reward")
+    policy.name = DEFAULT_REWARD_PASSIVE
+    return policy
 
 
 @functools.cache
@@ -215,7 +236,9 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
             # spread that dominates each policy's own interval.
             c["reward_minus_lqr_ci_low"], c["reward_minus_lqr_ci_high"] = paired["ci_low"], paired["ci_high"]
         aw, tl = _m(rec, agent, "a_w_rms"), _m(rec, agent, "tire_load_ratio_rms")
-        for ref in ("passive", "optimised-passive", "optimised-passive-road-holding"):
+        refs = ["passive", "optimised-passive", "optimised-passive-road-holding"]
+        refs += [DEFAULT_REWARD_PASSIVE] if DEFAULT_REWARD_PASSIVE in rec["policies"] else []
+        for ref in refs:
             c[f"a_w_vs_{ref}"] = aw / _m(rec, ref, "a_w_rms") - 1
             c[f"tire_load_vs_{ref}"] = tl / _m(rec, ref, "tire_load_ratio_rms") - 1
         if name.startswith("halfcar"):

@@ -114,3 +114,23 @@ class CheckpointCallback(BaseCallback):
             self._last = self.num_timesteps
             self.save(int(self.num_timesteps))
         return True
+
+
+class FreezeNormalization(BaseCallback):
+    """Stops the VecNormalize observation statistics from updating once ``steps`` environment
+    steps have run (also when a resumed run is already past them).
+
+    The running statistics weigh every sample since the start equally, the random-action
+    warm-up included, so they keep shrinking towards the learned policy's smaller state
+    variances all run long; a linear actor in those coordinates then raises its effective
+    gains without any gradient step (the preview agent's drift)."""
+
+    def __init__(self, steps: int, venv: Any) -> None:
+        super().__init__()
+        self.steps = int(steps)
+        self.venv = venv
+
+    def _on_step(self) -> bool:
+        if self.venv.training and self.num_timesteps >= self.steps:
+            self.venv.training = False
+        return True

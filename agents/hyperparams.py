@@ -27,6 +27,7 @@ RUN_KEYS: dict[str, str] = {
     "n_envs": "sub-environments of the native vector env",
     "policy": "SB3 policy class name (default MlpPolicy)",
     "normalize": "VecNormalize: false, true, or a mapping of its keywords (norm_obs, norm_reward, ...)",
+    "normalize_until": "steps after which the VecNormalize statistics stop updating (default: never)",
     "env_kwargs": "keywords of the task: the training env, the evaluations and the saved agent",
     "train_env_kwargs": "keywords added for the training env only (e.g. termination: {travel: penalize})",
     "eval_freq": "environment steps between evaluations against passive (0: off)",

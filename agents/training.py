@@ -291,11 +291,13 @@ class Trainer:
         """Train up to ``n_timesteps``; returns ``"finished"`` or ``"interrupted"`` (Ctrl-C, SIGTERM)."""
         from stable_baselines3.common.callbacks import CallbackList
 
-        from .callbacks import CheckpointCallback, EvalCallback, ProgressCallback
+        from .callbacks import CheckpointCallback, EvalCallback, FreezeNormalization, ProgressCallback
 
         self.run_dir.mkdir(parents=True, exist_ok=True)
         self.write_config()
         callbacks = []
+        if self.hp.get("normalize_until") is not None and hasattr(self.venv, "training"):
+            callbacks.append(FreezeNormalization(int(self.hp["normalize_until"]), self.venv))
         evaluator = None
         freq = int(self.hp.get("eval_freq", 10_000))
         if freq > 0:

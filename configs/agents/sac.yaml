@@ -265,3 +265,39 @@ suspension_gym/QuarterCarPreview-v0:
   eval_freq: 10000
   eval_episodes: 16
   checkpoint_freq: 50000
+
+# Comfort-weighted preview agent: the preview task with the tyre-load term weighted 0.1 and the
+# effort term 0.3 (defaults 1 and 0.1). The default reward's optimum spends the preview mostly
+# on road holding (the preview LQR's a_w is 20 % below the reward-optimal passive damper's at
+# a 44 % lower tyre load); this weighting moves the optimum to the comfort end of the preview
+# frontier. Exact preview LQR of these weights (ISO C, 20 m/s, ideal sensor, 0.23 s of
+# preview: the 0.25 s less the 20 ms latency): a_w 48 % and RMS tyre load 10 % below the
+# default task's reward-optimal passive damper, RMS travel 8 mm, RMS force 660 N. Otherwise
+# the preview entry above, with periodic evaluations every 5k steps (the preview run
+# peaked early and then drifted).
+QuarterCarPreview-v0-comfort:
+  env: suspension_gym/QuarterCarPreview-v0
+  n_timesteps: 60000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    full_state: true
+    reward: {road_holding: 0.1, effort: 0.3}
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+    road: {iso_classes: [C]}
+  learning_rate: lin_0.001
+  buffer_size: 200000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
+  eval_freq: 5000
+  eval_episodes: 16
+  checkpoint_freq: 50000

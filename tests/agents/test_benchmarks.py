@@ -121,3 +121,30 @@ def test_preview_sensitivity_needs_two_episodes_for_an_interval(tmp_path, capsys
         ps.main(["--test-episodes", "1", "--out", str(tmp_path)])
     assert err.value.code == 2 and "at least 2" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+def test_a_reweighted_task_is_compared_with_the_default_rewards_damper():
+    ref = benchmarks.DEFAULT_REWARD_PASSIVE
+    rec = _record({"passive": -600.0, "lqr": -500.0, "lqr-preview": -250.0, ref: -400.0, "agent": -240.0},
+                  {"passive": 1.8, "lqr": 1.4, "lqr-preview": 1.0, ref: 1.4, "agent": 0.84},
+                  {"passive": 0.27, "lqr": 0.27, "lqr-preview": 0.27, ref: 0.29, "agent": 0.261})
+    c = benchmarks.claims("preview_comfort", rec)["agent"]
+    assert c[f"a_w_vs_{ref}"] == pytest.approx(-0.4)
+    assert c[f"tire_load_vs_{ref}"] == pytest.approx(-0.1)
+    del rec["policies"][ref]
+    assert f"a_w_vs_{ref}" not in benchmarks.claims("preview_comfort", rec)["agent"]
+
+
+@pytest.mark.slow
+def test_the_default_rewards_damper_ignores_the_reward_weights():
+    from suspension_gym.agents.frontier import passive_curve
+    from suspension_gym.agents.tuning import optimise_env_passive
+
+    env_id, kwargs = "suspension_gym/QuarterCar-v0", {"reward": {"road_holding": 0.1}}
+    pol = benchmarks.default_reward_passive(env_id, kwargs)
+    own, _ = optimise_env_passive(env_id, kwargs, "reward")
+    damping = pol.env_kwargs["vehicle"].params.damping
+    # The frontier's independent search on the default task finds the same damper.
+    assert damping == pytest.approx(passive_curve(env_id)["optima"]["reward"]["damping"], rel=1e-3)
+    assert own.params.damping < 0.8 * damping  # comfort-weighted: a softer damper
+    assert pol.name == benchmarks.DEFAULT_REWARD_PASSIVE
