@@ -24,7 +24,7 @@ class LogSet:
     """
 
     def __init__(self, logs: list[MeasuredLog], channels: tuple[str, ...], skip: float = 1.0,
-                 segment: float = 1.0, warmup: float = 1.5) -> None:
+                 segment: float = 0.5, warmup: float = 1.5) -> None:
         self.logs = list(logs)
         self.channels = tuple(channels)
         self.replayer = Replayer(self.logs, segment=segment, warmup=warmup)

@@ -36,10 +36,10 @@ class DiagnosisSettings:
 
     skip: float = 1.0
     """Seconds excluded at the start of every log (unknown initial state) [s]."""
-    segment: float = 1.0
+    segment: float = 0.5
     """Kept length of a segmented nonlinear replay [s]."""
     warmup: float = 1.5
-    """Lead-in of each segment [s]."""
+    """Lead-in of each segment [s] (the replay's cost is ``segment + warmup`` of simulation)."""
     candidates: tuple[str, ...] | None = None
     """Candidates to try (default: all that apply, the measurement chain's ``measurement_delay``
     and ``sampled_inputs`` included; a restricted list includes a chain candidate only when it

@@ -40,8 +40,12 @@ def _enveloped(road: SumRoad, x: np.ndarray, points: int = 9) -> np.ndarray:
     return np.mean([road.elevation(x + o) for o in offsets], axis=0)
 
 
+COMMAND_TONES = np.geomspace(0.3, 25.0, 60)
+"""Frequencies [Hz] of the multisine force command, all at one amplitude."""
+
+
 def _multisine(rng: np.random.Generator, t: np.ndarray, rms: float) -> np.ndarray:
-    freqs = np.geomspace(0.3, 25.0, 60)
+    freqs = COMMAND_TONES
     f = np.sin(2 * np.pi * freqs[None, :] * t[:, None] + rng.uniform(0, 2 * np.pi, freqs.size)[None, :]).sum(
         axis=1
     )

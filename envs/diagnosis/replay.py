@@ -17,8 +17,10 @@ Two ways to run, same model and same simulator:
 * **segmented** - for nonlinear models (RK4). The log is cut into short segments that run as
   one batch; each segment starts ``warmup`` seconds early from the state of the model's linear
   part (nonlinear effects removed, replayed sequentially and cached), so the difference of the
-  two decays before the kept part begins. A 40 s log then costs one 2.5 s simulation instead
-  of a 40 s one. The tests bound its deviation from the sequential replay.
+  two decays before the kept part begins. A 40 s log then costs one 2 s simulation instead
+  of a 40 s one (steps, not batch rows, set the cost while the batch is small). The tests bound
+  its deviation from the sequential replay; a strong bump stop or damper asymmetry, which moves
+  the mean deflection away from the linear part's, needs the 1.5 s lead-in for that.
 """
 
 from __future__ import annotations
@@ -111,7 +113,7 @@ class Replayer:
         Kept length and lead-in of the segments of a segmented replay [s].
     """
 
-    def __init__(self, logs: list[MeasuredLog], segment: float = 1.0, warmup: float = 1.5) -> None:
+    def __init__(self, logs: list[MeasuredLog], segment: float = 0.5, warmup: float = 1.5) -> None:
         if not logs:
             raise ValueError("no logs to replay")
         self.logs = list(logs)

@@ -72,7 +72,7 @@ def test_fast_path_equals_simulator_step_with_gain(nominal, inputs):
 @pytest.mark.parametrize("effect", ["damper_asymmetry", "coulomb_friction", "bump_stop", "tire_liftoff"])
 def test_segmented_matches_sequential(nominal, inputs, effect):
     vehicle = nominal.with_effects({effect: EFFECTS[effect]})
-    rep = Replayer([_log(nominal, inputs)], segment=1.0, warmup=1.5)
+    rep = Replayer([_log(nominal, inputs)])  # the defaults every diagnosis uses
     h = rk4_step(vehicle)
     seq, seg = rep.run(vehicle, mode="sequential", max_step=h), rep.run(vehicle, max_step=h)
     for c in ("body_acc", "wheel_acc", "susp_defl"):
