@@ -39,6 +39,34 @@ def matmul_columns(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> np.ndarray:
     return out
 
 
+def trailing_split(M: np.ndarray) -> tuple[int, list[slice]] | None:
+    """``(c, runs)`` such that ``M[:, c:]`` is zero outside the row runs ``runs``, where that
+    saves at least a sixth of a product's multiplications, else None.
+
+    The lifted map's last columns are the comfort filters' states, which only the filters
+    and the weighted accelerations read: ``M @ v`` is then ``M[:, :c] @ v[:c]`` plus
+    ``M[runs, c:] @ v[c:]`` on those rows.
+    """
+    rows, cols = M.shape
+    best, full = None, rows * cols
+    for c in range(1, cols):
+        hit = np.flatnonzero(np.any(M[:, c:] != 0.0, axis=1))
+        cost = rows * c + hit.size * (cols - c)
+        if best is None or cost < best[0]:
+            best = (cost, c, hit)
+    if best is None or best[0] > full * 5 // 6:
+        return None
+    _, c, hit = best
+    runs, start = [], None
+    for k, r in enumerate(hit):
+        if start is None:
+            start = r
+        if k + 1 == hit.size or hit[k + 1] != r + 1:
+            runs.append(slice(int(start), int(r) + 1))
+            start = None
+    return c, runs
+
+
 def initial_block(sim: Simulator, layout: Layout, r0: np.ndarray, speed: np.ndarray
                   ) -> tuple[SimState, np.ndarray]:
     """Equilibrium state over road heights ``r0`` (M, n_road) and its output block (n_out, M)."""
@@ -107,6 +135,13 @@ class LinearPlant:
         self.nin = self.front + self.nx
         M = self._map(asm)
         self.M = np.repeat(M[None], n, axis=0) if per_vehicle else M
+        # A batch skips the zero block of the filter-state columns (see trailing_split).
+        split = trailing_split(M) if n > 64 and not per_vehicle else None
+        self._split = None
+        if split is not None:
+            c, runs = split
+            tails = [(r, np.ascontiguousarray(M[r, c:]), np.empty((r.stop - r.start, n))) for r in runs]
+            self._split = (c, np.ascontiguousarray(M[:, :c]), tails)
         self._bufs = [np.zeros((self.front + layout.n_out, n)) for _ in range(2)]
         for b in self._bufs:
             b[self.front - 1] = 1.0
@@ -158,7 +193,14 @@ class LinearPlant:
         nxt = self._bufs[1 - self._cur]
         nw = self.nw
         cur[nw:nw + self.na] = u
-        if self.M.ndim == 2:
+        if self._split is not None:
+            c, head, tails = self._split
+            out = nxt[self.front:]
+            matmul_columns(head, cur[:c], out)
+            for rows, block, tmp in tails:
+                matmul_columns(block, cur[c:self.nin], tmp)
+                out[rows] += tmp
+        elif self.M.ndim == 2:
             if cur.shape[1] <= 64:
                 np.matmul(self.M, cur[:self.nin], out=nxt[self.front:])
             else:

@@ -1,0 +1,46 @@
+"""The batched lifted step without the zero block of the filter-state columns."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+from suspension_gym.envs.gym.plant import trailing_split
+
+HC = "suspension_gym/HalfCar-v0"
+
+
+def test_trailing_split_finds_the_zero_block_and_only_where_it_pays(rng):
+    M = rng.normal(size=(12, 10))
+    M[:, 6:] = 0.0
+    M[2:5, 6:] = rng.normal(size=(3, 4))
+    M[9, 7] = 1.0
+    c, runs = trailing_split(M)
+    assert c == 6 and runs == [slice(2, 5), slice(9, 10)]
+    v = rng.normal(size=(10, 7))
+    split = M[:, :c] @ v[:c]
+    for r in runs:
+        split[r] += M[r, c:] @ v[c:]
+    np.testing.assert_allclose(split, M @ v, rtol=1e-14, atol=1e-14)
+    assert trailing_split(rng.normal(size=(12, 10))) is None  # dense: nothing to skip
+    M[:, 6:] = 0.0
+    M[:, 9] = 1.0  # a dense last column: skipping it saves too little
+    assert trailing_split(M) is None
+
+
+def test_split_batch_equals_the_single_envs(tracker, rng):
+    """A batch large enough to take the split step (the half car's filter states) matches the
+    single envs seeded alike, autoresets included."""
+    n = 72
+    kw = {"episode_length": 0.3, "max_episode_steps": 30}
+    native = gym.make_vec(HC, num_envs=n, **kw)
+    assert native.unwrapped.core.plant._split is not None
+    sync = gym.make_vec(HC, num_envs=n, vectorization_mode="sync", **kw)
+    tracker.add(native.reset(seed=4)[0], sync.reset(seed=4)[0], "reset obs")
+    for t, a in enumerate(rng.uniform(-1, 1, (70, n, 2))):
+        ra, rb = native.step(a), sync.step(a)
+        tracker.add(ra[0], rb[0], "obs")
+        tracker.add(ra[1], rb[1], "reward")
+        assert np.array_equal(ra[2], rb[2]) and np.array_equal(ra[3], rb[3]), f"flags, step {t}"
+        tracker.info(ra[4], rb[4], where=f"step {t}")
+    tracker.check(1e-12)
