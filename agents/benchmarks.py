@@ -26,6 +26,11 @@ preview_      QuarterCarPreview-v0, reward road_holding      the same, the dampe
 comfort       0.1, effort 0.3 (comfort-weighted)             default task's reward optimum
 ============  =============================================  ==============================
 
+The preview experiments also score ``noisy-preview`` (:mod:`.preview_noise`): the best
+memoryless linear controller on the task's noisy, late preview sensor, i.e. the best a
+linear actor on the same observations can do (the preview LQR is optimal only for an ideal
+sensor).
+
 ``--train`` trains the agents (the same code as ``suspension-gym train``) into
 ``--runs``; otherwise existing run directories there (or the shipped models) are used.
 Every policy is then scored on held-out test episodes of the training distribution
@@ -121,6 +126,10 @@ def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 
     policies = make_policies(",".join(baselines), env_id, task_kwargs)
     if "reward" in task_kwargs:
         policies.append(default_reward_passive(env_id, task_kwargs))
+    if name.startswith("preview"):
+        from .preview_noise import NoisyPreviewPolicy
+
+        policies.append(NoisyPreviewPolicy())  # what a linear actor on this sensor can do
     record: dict[str, Any] = {"env_id": env_id, "env_kwargs": task_kwargs, "n_test": n_test, "policies": {}}
     if (run_dir / "model.zip").is_file():
         for label, file in (("agent", None), ("agent-best", "best_model.zip")):
@@ -226,6 +235,9 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
             preview_gain = r["lqr-preview"] - r["passive"]
             c["lqr_preview_gain_recovered"] = (r[agent] - r["passive"]) / preview_gain
             c["reward_minus_lqr_preview"] = r[agent] - r["lqr-preview"]
+            if "noisy-preview" in r:
+                noisy_gain = r["noisy-preview"] - r["passive"]
+                c["noisy_preview_gain_recovered"] = (r[agent] - r["passive"]) / noisy_gain
             paired_preview = _paired(rec, agent, "lqr-preview")
             if paired_preview is not None:
                 c["reward_minus_lqr_preview_ci_low"] = paired_preview["ci_low"]

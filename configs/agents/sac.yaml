@@ -272,12 +272,21 @@ suspension_gym/QuarterCarPreview-v0:
 # a 44 % lower tyre load); this weighting moves the optimum to the comfort end of the preview
 # frontier. Exact preview LQR of these weights (ISO C, 20 m/s, ideal sensor, 0.23 s of
 # preview: the 0.25 s less the 20 ms latency): a_w 48 % and RMS tyre load 10 % below the
-# default task's reward-optimal passive damper, RMS travel 8 mm, RMS force 660 N. Otherwise
-# the preview entry above, with periodic evaluations every 5k steps (the preview run
-# peaked early and then drifted).
+# default task's reward-optimal passive damper, RMS travel 8 mm, RMS force 660 N.
+# Training differs from the preview entry above in three ways. The roads are the task's own
+# (B and C): with the sensor's fixed 2 mm height noise a class B road has half the signal to
+# noise of class C, so the best gain on the preview depends on the class; trained on C alone
+# (learning rate lin_0.001, batches of 256) the run drifted on the evaluation roads (reward
+# -273 at 10k steps, -335 at 60k; tyre-load ratio 0.31 -> 0.41), trained on B and C it stayed
+# within 2 % of its best (-274). Learning rate lin_0.0003 and batches of 1024 (the linear
+# actor's 25 preview weights take noise-sized Adam steps, and their force noise costs tyre
+# load) give a better best, -265 at 20k steps, and a slower drift after it (-277 at 40k; two
+# thirds of its tyre-load rise come from the VecNormalize statistics alone, which keep
+# shrinking towards the learned policy's state variances: the 20k model with the 40k
+# statistics scores -269). Periodic evaluations every 2.5k steps; the best one ships.
 QuarterCarPreview-v0-comfort:
   env: suspension_gym/QuarterCarPreview-v0
-  n_timesteps: 60000
+  n_timesteps: 40000
   n_envs: 4
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: false}
@@ -288,16 +297,15 @@ QuarterCarPreview-v0-comfort:
   train_env_kwargs:
     termination: {travel: penalize}
     reward: {travel: 10.0}
-    road: {iso_classes: [C]}
-  learning_rate: lin_0.001
+  learning_rate: lin_0.0003
   buffer_size: 200000
-  batch_size: 256
+  batch_size: 1024
   gamma: 0.98
   tau: 0.01
   train_freq: 1
   gradient_steps: 2
   learning_starts: 5000
   policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
-  eval_freq: 5000
+  eval_freq: 2500
   eval_episodes: 16
   checkpoint_freq: 50000

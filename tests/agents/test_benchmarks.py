@@ -131,6 +131,11 @@ def test_a_reweighted_task_is_compared_with_the_default_rewards_damper():
     c = benchmarks.claims("preview_comfort", rec)["agent"]
     assert c[f"a_w_vs_{ref}"] == pytest.approx(-0.4)
     assert c[f"tire_load_vs_{ref}"] == pytest.approx(-0.1)
+    assert "noisy_preview_gain_recovered" not in c
+    rec["policies"]["noisy-preview"] = {"reward": _stat(-200.0)}
+    c = benchmarks.claims("preview_comfort", rec)["agent"]
+    assert c["noisy_preview_gain_recovered"] == pytest.approx(0.9)
+    assert c["lqr_preview_gain_recovered"] == pytest.approx(360 / 350)
     del rec["policies"][ref]
     assert f"a_w_vs_{ref}" not in benchmarks.claims("preview_comfort", rec)["agent"]
 
