@@ -35,4 +35,8 @@ class ActionBox(spaces.Box):
     def sample(self, mask: None = None, probability: None = None) -> np.ndarray:
         if mask is not None or probability is not None:
             return super().sample(mask, probability)  # its error messages
-        return self.np_random.uniform(*self._bounds, self.shape).astype(self.dtype)
+        rng = self._np_random
+        if rng is None:  # Space.np_random seeds lazily; the attributes skip its property
+            rng = self.np_random
+        lo, hi = self._bounds
+        return rng.uniform(lo, hi, self._shape).astype(self.dtype)

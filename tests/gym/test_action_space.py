@@ -40,3 +40,11 @@ def test_action_box_refuses_unbounded_or_integer_boxes():
         ActionBox(0, 3, shape=(1,), dtype=np.int64)
     with pytest.raises(gym.error.Error):
         ActionBox(-1.0, 1.0, shape=(1,)).sample(mask=np.ones(1))
+
+
+def test_an_unseeded_action_box_seeds_itself_on_the_first_sample():
+    space = ActionBox(-1.0, 1.0, shape=(3,), dtype=np.float32)
+    assert space._np_random is None
+    a = space.sample()
+    assert space._np_random is not None and space.contains(a) and a.dtype == np.float32
+    assert not np.array_equal(a, space.sample())  # the same generator goes on
