@@ -58,6 +58,8 @@ class SingleStep:
         self._records, self._n_rec_rows = core.records.data, core.records.rows
         self._slots, self._n_travel = core.ring.slots, core._n_travel
         self._w_quad, self._low, self._high = core._term_w_quad, core._low_1d, core._high_1d
+        self._sq = np.empty(self._views[0].cost_quad.shape)
+        self._quad = np.empty((self._w_quad.shape[0], 1))
 
     @staticmethod
     def applies(core) -> bool:
@@ -94,8 +96,9 @@ class SingleStep:
         lim = floats[:self._n_lim]
         if max(lim[:self._n_travel]) > 0.0:
             quad, hit = core._cost_terms(out)
-        else:
-            quad, hit = self._w_quad @ np.square(nxt.cost_quad), max(lim) > 1.0
+        else:  # the batch's product, into buffers: quad is read here only
+            quad = np.matmul(self._w_quad, np.square(nxt.cost_quad, out=self._sq), out=self._quad)
+            hit = max(lim) > 1.0
         self._records[t % self._n_rec_rows] = nxt.rec
         core.tick = t + 1
         metrics = penalties = None
@@ -105,14 +108,14 @@ class SingleStep:
             terminated, truncated = bool(term[0]), bool(trunc[0])
             if terminated or truncated:
                 metrics = core._metrics(np.flatnonzero(term | trunc))
+        q = quad[:, 0].tolist()
         if penalties is None:
-            reward = float(quad[-1, 0])
+            reward = q[-1]
         else:
             reward = float((quad[-1] + penalties["liftoff"] + penalties["termination"])[0])
         s = nxt.vout.take(self._obs_rows)
         np.minimum(s, self._high, out=s)
         np.maximum(s, self._low, out=s)
-        q = quad[:4, 0].tolist()
         values = [-q[0], -q[1], -q[2], -q[3],
                   float(penalties["liftoff"][0]) if penalties else 0.0,
                   float(penalties["termination"][0]) if penalties else 0.0,
