@@ -24,6 +24,9 @@ preview       QuarterCarPreview-v0 defaults (0.25 s road     >= 90 % of lqr-prev
                                                              at no worse tyre load
 preview_      QuarterCarPreview-v0, reward road_holding      the same, the damper being the
 comfort       0.1, effort 0.3 (comfort-weighted)             default task's reward optimum
+preview_      the same on the ideal preview sensor           the same
+comfort_      (preview_sensor {})
+ideal
 ============  =============================================  ==============================
 
 The preview experiments also score ``noisy-preview`` (:mod:`.preview_noise`): the best
@@ -59,6 +62,7 @@ EXPERIMENTS: dict[str, str] = {
     "in_wheel": "suspension_gym/InWheelQuarterCar-v0",
     "preview": "suspension_gym/QuarterCarPreview-v0",
     "preview_comfort": "QuarterCarPreview-v0-comfort",
+    "preview_comfort_ideal": "QuarterCarPreview-v0-comfort-ideal",
 }
 """Experiment name -> key in configs/agents/sac.yaml."""
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",

@@ -309,3 +309,33 @@ QuarterCarPreview-v0-comfort:
   eval_freq: 2500
   eval_episodes: 16
   checkpoint_freq: 50000
+
+# The same agent on the ideal preview sensor (preview_sensor: {}: no height noise, distance
+# error or latency): what the comfort weighting gives when the preview is exact. Training
+# as above; with the ideal sensor the run does not drift (final within 1 % of its best).
+QuarterCarPreview-v0-comfort-ideal:
+  env: suspension_gym/QuarterCarPreview-v0
+  n_timesteps: 40000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    full_state: true
+    reward: {road_holding: 0.1, effort: 0.3}
+    preview_sensor: {}
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+  learning_rate: lin_0.0003
+  buffer_size: 200000
+  batch_size: 1024
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
+  eval_freq: 2500
+  eval_episodes: 16
+  checkpoint_freq: 50000
