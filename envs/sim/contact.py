@@ -29,6 +29,7 @@ import numpy as np
 
 from ..physics.network import VehicleModel
 from ..physics.statespace import StateSpace
+from . import contact_kernel
 from .discretize import foh_substep
 
 GRID = 128
@@ -90,6 +91,9 @@ class ContactModes:
         self.nz = mu.shape[1]
         self.out = np.stack([np.hstack([ss.C, ss.D]) for ss in systems])
         """(n_modes, n_outputs, nz): the outputs over ``z`` per mode."""
+        self._steps = np.arange(grid + 1)
+        self.compiled = True
+        """Re-step with the compiled kernel (:mod:`.contact_kernel`) where numba is installed."""
         self._grid_maps()
         self._tail_maps()
 
@@ -203,8 +207,23 @@ class ContactModes:
         """
         S, h, nt = self.substeps, self.h, self.n_tires
         m_all = x.shape[0]
-        tail = np.hstack([force, np.ones((m_all, 1))])
-        v = np.hstack([x, road.reshape(m_all, -1), tail])
+        # v = [x, road samples, u, 1]; tail = [u, 1] is a view of its last columns.
+        v = np.empty((m_all, self.tail_x.shape[-1]))
+        nrs = v.shape[1] - self.na - 1
+        v[:, :self.nx] = x
+        v[:, self.nx:nrs] = road.reshape(m_all, -1)
+        v[:, nrs:-1] = force
+        v[:, -1] = 1.0
+        tail = v[:, nrs:]
+        if self.compiled and contact_kernel.AVAILABLE:
+            use = checks is not None
+            x_end = contact_kernel.step_vehicles(
+                v, np.ascontiguousarray(road, dtype=float),
+                np.ascontiguousarray(mode if use else np.zeros(m_all), dtype=np.int64),
+                np.ascontiguousarray(checks if use else np.zeros((m_all, 1)), dtype=float), use,
+                self.tail_x, self.tail_mu, self.point_substep, self.mu, self.flags, self.gmap, self.mugrid,
+                self.grid, h, self._damped, self.nx, self.nr)
+            return self._end(x_end, road, tail)
         at = np.zeros(m_all, dtype=np.int64)  # the boundary each vehicle stands at
         xb = np.array(x, dtype=float)
         x_end = np.empty_like(xb)
@@ -220,7 +239,7 @@ class ContactModes:
                 vv = v[act]
                 vv[:, :self.nx] = xb[act]
                 r0 = road[act, j]
-                z = np.hstack([xb[act], r0, (road[act, j + 1] - r0) / h, tail[act]])
+                z = np.concatenate((xb[act], r0, (road[act, j + 1] - r0) / h, tail[act]), axis=1)
                 fl = self.mu_of(z) < 0.0
                 m = fl @ self.bits
                 mus = np.matmul(self.tail_mu[m, j], vv[:, :, None])[:, :, 0].reshape(act.size, nt, -1)
@@ -241,8 +260,13 @@ class ContactModes:
             done = at[b] >= S
             x_end[b[done]] = xb[b[done]]
             act = b[~done]
+        return self._end(x_end, road, tail)
+
+    def _end(self, x_end: np.ndarray, road: np.ndarray, tail: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(x, y, flight)`` at the end of the step from the end states."""
         r_end = road[:, -1]
-        z = np.hstack([x_end, r_end, (r_end - road[:, -2]) / h, tail])
+        z = np.concatenate((x_end, r_end, (r_end - road[:, -2]) / self.h, tail), axis=1)
         fl = self.mu_of(z) < 0.0
         y = _apply(self.out, fl @ self.bits, z)
         return x_end, y, fl
@@ -259,10 +283,10 @@ class ContactModes:
         rate = (r1 - r0) / h
         here = np.array(r0)  # road height at each vehicle's current time
         s = np.zeros(x.shape[0], dtype=np.int64)  # grid points of the substep done
-        steps = np.arange(F + 1)
+        steps = self._steps
         act = np.arange(x.shape[0])
         while act.size:
-            z = np.hstack([x[act], here[act], rate[act], tail[act]])
+            z = np.concatenate((x[act], here[act], rate[act], tail[act]), axis=1)
             rem = F - s[act]
             if changing is not None:
                 m, fl, changing = changing, self.flags[changing], None
@@ -271,7 +295,7 @@ class ContactModes:
                 fl = self.mu_of(z) < 0.0
                 m = fl @ self.bits
                 xe = _apply(self.gmap, m * (F + 1) + rem, z)
-                ze = np.hstack([xe, r1[act], rate[act], tail[act]])
+                ze = np.concatenate((xe, r1[act], rate[act], z[:, -tail.shape[1]:]), axis=1)
                 ok = ((self.mu_of(ze) < 0.0) == fl).all(axis=1)
                 x[act] = xe
                 if ok.all():

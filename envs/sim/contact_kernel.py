@@ -1,0 +1,155 @@
+"""Compiled re-step of the vehicles whose contact mode changes (:meth:`.contact.ContactModes.step`).
+
+The numpy step advances the mode-changing vehicles of a batch together, but each pass over
+them (a jump to the next change, a walk through its substep) is some twenty small array
+operations, and a step needs two to four passes: about 1.8 ms a control step however few
+vehicles change mode (60 of 4096 on ``QuarterCar-v1``'s default road), against 0.3 ms for
+the exact product of the whole batch. Compiled with numba, the same walk vehicle by vehicle
+costs microseconds. It takes the same maps and makes the same decisions in the same order
+(mode from the sign of ``mu``, first check point and first grid time past a change), so it
+agrees with the numpy step to rounding (tested). Without numba installed
+(``pip install suspension-gym[fast]``) the numpy step runs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+try:
+    from numba import njit
+except ImportError:  # the numpy step runs instead
+    njit = None
+
+AVAILABLE = njit is not None
+"""Whether numba is installed, so that :func:`step_vehicles` is compiled."""
+
+
+def _matvec(A, v, out):
+    """``out[:] = A @ v`` for a small C-contiguous ``A``."""
+    for r in range(A.shape[0]):
+        acc = 0.0
+        for c in range(A.shape[1]):
+            acc += A[r, c] * v[c]
+        out[r] = acc
+
+
+def _mode(mu, z):
+    """The contact mode ``mu`` gives at ``z``: bit ``k`` set while tyre ``k`` is in flight."""
+    m = 0
+    for k in range(mu.shape[0]):
+        acc = 0.0
+        for c in range(mu.shape[1]):
+            acc += mu[k, c] * z[c]
+        if acc < 0.0:
+            m |= 1 << k
+    return m
+
+
+def _fill_z(z, x, r, rate, tail, nx, nr):
+    """``z = [x, r, rate, tail]`` (the point's state, road height and rate, u and 1)."""
+    z[:nx] = x
+    z[nx:nx + nr] = r
+    z[nx + nr:nx + 2 * nr] = rate
+    z[nx + 2 * nr:] = tail
+
+
+def _substep(x, r0, r1, tail, changing, mu, flags, gmap, mugrid, F, h, nx, nr, z, buf):
+    """:meth:`.contact.ContactModes._substep` for one vehicle; ``changing < 0``: not known."""
+    nt = mu.shape[0]
+    rate = (r1 - r0) / h
+    here = r0.copy()
+    s = 0
+    while True:
+        _fill_z(z, x, here, rate, tail, nx, nr)
+        rem = F - s
+        if changing >= 0:
+            m = changing
+            changing = -1
+        else:
+            m = _mode(mu, z)
+            _matvec(gmap[m * (F + 1) + rem], z, x)
+            _fill_z(buf, x, r1, rate, tail, nx, nr)
+            if _mode(mu, buf) == m:
+                return x
+        q = rem
+        found = False
+        for qq in range(1, rem + 1):
+            for t in range(nt):
+                acc = 0.0
+                row = mugrid[m, qq * nt + t]
+                for c in range(z.shape[0]):
+                    acc += row[c] * z[c]
+                if (acc < 0.0) != flags[m, t]:
+                    found = True
+                    break
+            if found:
+                q = qq
+                break
+        _matvec(gmap[m * (F + 1) + q], z, x)
+        s += q
+        here = r0 + rate * (s * (h / F))
+        if s >= F:
+            return x
+
+
+def _step_vehicles(v, road, mode0, checks, use_checks, tail_x, tail_mu, psub, mu, flags, gmap, mugrid,
+                   F, h, damped, nx, nr):
+    """End states (M, nx) of :meth:`.contact.ContactModes.step`, vehicle by vehicle."""
+    M, nv = v.shape
+    S = road.shape[1] - 1
+    nt, nz = mu.shape
+    P = psub.shape[0]
+    ntail = nv - nx - (S + 1) * nr
+    x_end = np.empty((M, nx))
+    vv = np.empty(nv)
+    z = np.empty(nz)
+    buf = np.empty(nz)
+    chk = np.empty(nt * P)
+    xs = np.empty(nx)
+    for i in range(M):
+        vv[:] = v[i]
+        tail = vv[nv - ntail:].copy()
+        j = 0
+        first = use_checks
+        while True:
+            if first:
+                m = mode0[i]
+                chk[:] = checks[i]
+                first = False
+            else:
+                _fill_z(z, vv[:nx], road[i, j], (road[i, j + 1] - road[i, j]) / h, tail, nx, nr)
+                m = _mode(mu, z)
+                _matvec(tail_mu[m, j], vv, chk)
+            hit = -1
+            for p in range(P):
+                if psub[p] < j:
+                    continue
+                for t in range(nt):
+                    if (chk[t * P + p] < 0.0) != flags[m, t]:
+                        hit = p
+                        break
+                if hit >= 0:
+                    break
+            if hit < 0:
+                _matvec(tail_x[m, j, S], vv, x_end[i])
+                break
+            sub = psub[hit]
+            _matvec(tail_x[m, j, sub], vv, xs)
+            x = _substep(xs, road[i, sub], road[i, sub + 1], tail, -1 if damped else m,
+                         mu, flags, gmap, mugrid, F, h, nx, nr, z, buf)
+            vv[:nx] = x
+            j = sub + 1
+            if j >= S:
+                x_end[i] = x
+                break
+    return x_end
+
+
+if AVAILABLE:
+    _matvec = njit(cache=True)(_matvec)
+    _mode = njit(cache=True)(_mode)
+    _fill_z = njit(cache=True)(_fill_z)
+    _substep = njit(cache=True)(_substep)
+    step_vehicles = njit(cache=True)(_step_vehicles)
+else:
+    step_vehicles = None
