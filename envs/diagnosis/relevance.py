@@ -18,8 +18,11 @@ from .candidates import Candidate
 PARAMETER_TOLERANCE = 0.05
 """Relative change of a nominal parameter (or an actuator gain) below which it is "nominal
 within tolerance": manufacturers' data and a measurement chain are not better than that."""
-SENSOR_GAIN_TOLERANCE = 0.03
-"""Relative sensor-gain change below which a sensor is "nominal within tolerance"."""
+SENSOR_GAIN_TOLERANCE = 0.05
+"""Relative sensor-gain change below which a sensor is "nominal within tolerance": as for the
+parameters, a calibrated chain's gain is not known better than that (accelerometer sensitivity
+tolerances are a few per cent), and a model-form mismatch elsewhere (a mount law outside the
+catalogue, seen at 3.1 %) is absorbed by a small gain change otherwise."""
 SENSOR_OFFSET_TOLERANCE = 0.05
 """Sensor offset below this fraction of the channel's RMS is "nominal within tolerance"."""
 ASYMMETRY_TOLERANCE = 0.15

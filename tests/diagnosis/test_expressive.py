@@ -116,6 +116,9 @@ def test_tolerance_and_bounds(nominal):
     )
     assert by["actuator_gain"].irrelevance({"gain": -0.9}, nominal) is None
     assert by["sensor_offset.body_acc"].irrelevance({"offset": 9.81}, nominal) is None
+    # A sensor gain a few per cent off is a calibration tolerance, not an effect.
+    assert "tolerance" in by["sensor_gain.body_acc"].irrelevance({"gain": 0.969}, nominal)
+    assert by["sensor_gain.body_acc"].irrelevance({"gain": 0.88}, nominal) is None
     assert by["sensor_offset.body_acc"].irrelevance({"offset": 0.01}, nominal) is not None
     assert by["rebound_stop"].irrelevance({"clearance": 0.5, "stiffness": 1e5}, nominal) is not None
     spec = by["actuator_gain"].specs[0]
