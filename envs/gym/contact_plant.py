@@ -22,7 +22,7 @@ from ..sim.contact import ContactModes
 from ..sim.simulator import SimState
 from .assembly import Assembly
 from .layout import Layout
-from .plant import LinearPlant, matmul_columns, road_reduction
+from .plant import LinearPlant, matmul_columns, road_reduction, trailing_split
 
 
 class ContactPlant:
@@ -66,6 +66,14 @@ class ContactPlant:
         self._n_check_in = max(int(used.max()) + 1 if used.size else 0, self.front)
         self._M0 = np.ascontiguousarray(self.M[0, :self.n_out])
         self._C0 = np.ascontiguousarray(self.M[0, self.n_out:, :self._n_check_in])
+        # A batch skips the zero block of the filter-state columns, as LinearPlant does.
+        split = trailing_split(self._M0) if n > 64 else None
+        self._split = None
+        if split is not None:
+            c, runs = split
+            tails = [(r, np.ascontiguousarray(self._M0[r, c:]), np.empty((r.stop - r.start, n)))
+                     for r in runs]
+            self._split = (c, np.ascontiguousarray(self._M0[:, :c]), tails)
         self._bufs = [np.zeros((self.front + self.M.shape[1], n)) for _ in range(2)]
         for b in self._bufs:
             b[self.front - 1] = 1.0
@@ -153,7 +161,14 @@ class ContactPlant:
                 np.matmul(self._M0, cur[:self.nin], out=out)
                 np.matmul(self._C0, cur[:self._n_check_in], out=check)
             else:
-                matmul_columns(self._M0, cur[:self.nin], out)
+                if getattr(self, "_split", None) is not None:
+                    c, head, tails = self._split
+                    matmul_columns(head, cur[:c], out)
+                    for rows, part, tmp in tails:
+                        matmul_columns(part, cur[c:self.nin], tmp)
+                        out[rows] += tmp
+                else:
+                    matmul_columns(self._M0, cur[:self.nin], out)
                 matmul_columns(self._C0, cur[:self._n_check_in], check)
             low = check.min(axis=0) < 0.0  # a tyre off the road somewhere in the step
             if self._n_flight:

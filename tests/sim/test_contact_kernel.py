@@ -1,4 +1,5 @@
-"""The compiled re-step of mode-changing vehicles (envs/sim/contact_kernel.py) equals the numpy step."""
+"""The -v1 batch speed paths: the compiled re-step of mode-changing vehicles
+(envs/sim/contact_kernel.py) equals the numpy step; the split all-contact product the full one."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import pytest
 
 from suspension_gym.envs.sim import contact_kernel
 
-pytestmark = pytest.mark.skipif(not contact_kernel.AVAILABLE, reason="numba is not installed")
+needs_numba = pytest.mark.skipif(not contact_kernel.AVAILABLE, reason="numba is not installed")
 ROUGH = {"road": {"iso_classes": "E", "speed": 30.0, "obstacle_probability": 1.0}}
 
 
@@ -23,6 +24,7 @@ def _vec(env_id: str, n: int, compiled: bool):
     return env
 
 
+@needs_numba
 @pytest.mark.parametrize("env_id", ["suspension_gym/QuarterCar-v1", "suspension_gym/HalfCar-v1"])
 def test_batch_with_many_mode_changes_equals_the_numpy_restep(env_id):
     """A 256 batch on rough roads, compiled against numpy re-step: obs and rewards to 1e-12,
@@ -46,6 +48,7 @@ def test_batch_with_many_mode_changes_equals_the_numpy_restep(env_id):
     assert changes >= 200 and mixed >= 30
 
 
+@needs_numba
 def test_step_without_a_given_mode_equals_the_numpy_step():
     """``ContactModes.step`` from arbitrary states (mode found at the start): both paths agree."""
     env = _vec("suspension_gym/HalfCar-v1", 4, True)
@@ -62,3 +65,19 @@ def test_step_without_a_given_mode_equals_the_numpy_step():
     for c, n in zip(out_c, out_n):
         np.testing.assert_allclose(c, n, rtol=1e-12, atol=1e-12)
     assert out_c[2].any() and not out_c[2].all()
+
+
+def test_split_product_of_the_contact_mode_equals_the_full_product():
+    """HalfCar-v1 batches take the all-contact outputs without the filter-state zero block
+    (as -v0): the same trajectories as the full product, to 1e-12, on rough roads."""
+    a, b = _vec("suspension_gym/HalfCar-v1", 96, True), _vec("suspension_gym/HalfCar-v1", 96, True)
+    assert a.unwrapped.core.plant._split is not None
+    b.unwrapped.core.plant._split = None
+    a.reset(seed=5)
+    b.reset(seed=5)
+    gen = np.random.default_rng(2)
+    for _ in range(40):
+        act = gen.uniform(-1, 1, (96, 2))
+        ra, rb = a.step(act), b.step(act)
+        np.testing.assert_allclose(ra[0], rb[0], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(ra[1], rb[1], rtol=1e-12, atol=1e-12)
