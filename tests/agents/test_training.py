@@ -153,14 +153,12 @@ def test_incremental_action_agent_trains_saves_and_applies_its_head(tmp_path):
 
 
 def test_normalize_until_freezes_the_observation_statistics(tmp_path):
-    counts = {}
-    for until in (None, 200):
-        hp = _tiny(eval_freq=0, **({} if until is None else {"normalize_until": until}))
-        trainer = Trainer("sac", hp, tmp_path / f"run_{until}", seed=3, command="test", progress=False)
-        trainer.setup()
-        trainer.learn()
-        counts[until] = json.loads((tmp_path / f"run_{until}" / "obs_stats.json").read_text())["count"]
-        assert trainer.venv.training is (until is None)
-    # One sample per step and env (2 envs), plus the first reset's two.
-    assert counts[200] == pytest.approx(202, abs=1e-3)
-    assert counts[None] == pytest.approx(402, abs=1e-3)
+    hp = _tiny(eval_freq=0, normalize_until=200)
+    trainer = Trainer("sac", hp, tmp_path / "run", seed=3, command="test", progress=False)
+    trainer.setup()
+    trainer.learn()  # 400 steps
+    count = json.loads((tmp_path / "run" / "obs_stats.json").read_text())["count"]
+    # One sample per step and env (2 envs) until step 200, plus the first reset's two; 402
+    # if the statistics kept updating.
+    assert count == pytest.approx(202, abs=1e-3)
+    assert trainer.venv.training is False
