@@ -1,7 +1,7 @@
 """Blind benchmark of `suspension-gym diagnose` on synthetic logs with withheld effects.
 
 ``--family independent`` (default): the independent truth family (its own laws, integrator
-and measurement chain, quarter and half car; :mod:`.family_benchmark`): 46 cases per seed,
+and measurement chain, quarter and half car; :mod:`.family_benchmark`): 45 cases per seed,
 ``--seed 0,1,2`` for several seeds, ``--workers N`` in parallel, ``--cases``/``--kinds`` for a
 subset; a rerun into the same DIR skips finished cases.
 

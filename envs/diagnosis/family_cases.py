@@ -98,7 +98,7 @@ CASE_PLAN: tuple[CaseSpec, ...] = (
     _c("half_ms_error", "single", "sprung_mass_error", model="half"),
     _c("half_act_reversed", "single", "reversed", model="half"),
 )
-"""46 cases per seed: 12 no-effect (8 quarter-car chain/model-form, 2 below the relevance
+"""45 cases per seed: 12 no-effect (8 quarter-car chain/model-form, 2 below the relevance
 threshold, 2 half car), 18 singles, 3 sensor, 6 pairs, 2 unexplained, 4 half-car effects."""
 KINDS = ("none", "single", "pair", "sensor", "unexplained", "half")
 """Filters of ``--kinds`` (``half``: every half-car case)."""
