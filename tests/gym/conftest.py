@@ -39,6 +39,17 @@ class Tracker:
             else:
                 self.add(va, vb, key)
 
+    def step_both(self, a_env, b_env, actions, tol: float = 1e-12) -> None:
+        """Step two vector envs with the same actions: observations, rewards and infos tracked,
+        termination and truncation flags equal, then :meth:`check`."""
+        for t, a in enumerate(actions):
+            ra, rb = a_env.step(a), b_env.step(a)
+            self.add(ra[0], rb[0], "obs")
+            self.add(ra[1], rb[1], "reward")
+            assert np.array_equal(ra[2], rb[2]) and np.array_equal(ra[3], rb[3]), f"flags, step {t}"
+            self.info(ra[4], rb[4], where=f"step {t}")
+        self.check(tol)
+
     def check(self, tol: float = 1e-12) -> None:
         bad = {k: (e, self.scale[k]) for k, e in self.err.items() if e > tol * self.scale[k]}
         assert not bad, f"differences beyond {tol:g} x scale: {bad}"

@@ -35,16 +35,6 @@ VARIANTS = [
 ]
 
 
-def _step_both(a_env, b_env, actions, tracker):
-    for t, a in enumerate(actions):
-        ra, rb = a_env.step(a), b_env.step(a)
-        tracker.add(ra[0], rb[0], "obs")
-        tracker.add(ra[1], rb[1], "reward")
-        assert np.array_equal(ra[2], rb[2]) and np.array_equal(ra[3], rb[3]), f"flags, step {t}"
-        tracker.info(ra[4], rb[4], where=f"step {t}")
-    tracker.check(1e-12)
-
-
 @pytest.mark.parametrize("env_id, kwargs", VARIANTS)
 def test_native_vector_env_matches_sync_vector_of_single_envs(env_id, kwargs, tracker, rng):
     """Sub-env i seeded seed + i equals the single env with that seed, autoresets included."""
@@ -56,7 +46,7 @@ def test_native_vector_env_matches_sync_vector_of_single_envs(env_id, kwargs, tr
     tracker.add(oa, ob, "reset obs")
     tracker.info(ia, ib)
     shape = (n, native.single_action_space.shape[0])
-    _step_both(native, sync, rng.uniform(-1.3, 1.3, (100, *shape)), tracker)
+    tracker.step_both(native, sync, rng.uniform(-1.3, 1.3, (100, *shape)))
 
 
 def test_same_step_autoreset_matches_sync(tracker, rng):

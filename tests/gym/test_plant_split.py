@@ -37,10 +37,4 @@ def test_split_batch_equals_the_single_envs(tracker, rng):
     assert native.unwrapped.core.plant._split is not None
     sync = gym.make_vec(HC, num_envs=n, vectorization_mode="sync", **kw)
     tracker.add(native.reset(seed=4)[0], sync.reset(seed=4)[0], "reset obs")
-    for t, a in enumerate(rng.uniform(-1, 1, (70, n, 2))):
-        ra, rb = native.step(a), sync.step(a)
-        tracker.add(ra[0], rb[0], "obs")
-        tracker.add(ra[1], rb[1], "reward")
-        assert np.array_equal(ra[2], rb[2]) and np.array_equal(ra[3], rb[3]), f"flags, step {t}"
-        tracker.info(ra[4], rb[4], where=f"step {t}")
-    tracker.check(1e-12)
+    tracker.step_both(native, sync, rng.uniform(-1, 1, (70, n, 2)))
