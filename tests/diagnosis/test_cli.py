@@ -68,3 +68,16 @@ def test_benchmark_cli_small(tmp_path, capsys):
     assert data["confusion"]["none"]["none"] + sum(data["confusion"]["none"].values()) >= 1
     assert (out / "confusion.png").exists() and (out / "benchmark.md").exists()
     assert "hidden \\ selected" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["diagnose", "--fit", str(EXAMPLES / "example_fit.csv"), "--holdout",
+      str(EXAMPLES / "example_holdout.csv"), "--workers", "0"], "--workers must be at least 1"),
+    (["diagnose-benchmark", "--fit-workers", "0"], "--fit-workers must be at least 1"),
+    (["diagnose-benchmark", "--family", "catalogue", "--fit-workers", "2"], "independent family only"),
+])
+def test_worker_counts_are_usage_errors(tmp_path, capsys, argv, message):
+    out = tmp_path / "never"
+    assert main([*argv, "--out", str(out), "--no-progress"]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
