@@ -24,6 +24,7 @@ from ..sim.run import simulate
 
 ALL_EFFECTS = {
     "damper_asymmetry": {"rebound_damping": 2200.0, "compression_damping": 650.0},
+    "damper_knee": {"knee_velocity": 0.15, "high_speed_ratio": 0.5},
     "coulomb_friction": {"friction_force": 50.0},
     "bump_stop": {"clearance": 0.02, "stiffness": 1.0e5},
     "tire_liftoff": {},

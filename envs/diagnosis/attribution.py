@@ -56,6 +56,10 @@ class SelectionRules:
     """Function evaluations of one local fit (Jacobian evaluations excluded)."""
     joint_nfev: int = 12
     """Function evaluations of a joint refit that starts near its optimum."""
+    joint_top: int = 2
+    """Best additions of a forward step refitted jointly before one is chosen: fitted alone on
+    top of fixed terms, a candidate that needs the earlier terms to move (a low-speed damping
+    under a damper knee) loses to one that patches them (friction)."""
     pair_pool: int = 4
     """Best solo candidates whose pairs (nonlinear ones included) are fitted jointly."""
 

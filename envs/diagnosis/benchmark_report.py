@@ -14,7 +14,7 @@ from .synthetic import HIDDEN_NAMES
 
 SHORT = {NONE: "none", "damper_asymmetry": "dampAsym", "coulomb_friction": "friction",
          "bump_stop": "bumpStop", "tire_liftoff": "liftoff", "actuator_lag": "actLag",
-         "mount_viscoelasticity": "mount",
+         "mount_viscoelasticity": "mount", "damper_knee": "knee",
          "unsprung_mass_error": "m_u", "sprung_mass_error": "m_s", "spring_stiffness_error": "k_s",
          "damping_error": "c_s", "tire_stiffness_error": "k_t", "actuator_gain": "gain"}
 """Column labels of the printed matrix."""

@@ -46,8 +46,8 @@ PARAMETER_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
 }
 """Model -> quarter-car parameter name -> fields of the model's parameters it scales."""
 
-EFFECT_CANDIDATES = ("damper_asymmetry", "coulomb_friction", "bump_stop", "rebound_stop", "tire_liftoff",
-                     "actuator_lag", "mount_viscoelasticity")
+EFFECT_CANDIDATES = ("damper_asymmetry", "damper_knee", "coulomb_friction", "bump_stop", "rebound_stop",
+                     "tire_liftoff", "actuator_lag", "mount_viscoelasticity")
 """Effects tried by the diagnosis (``bump_stop`` is the compression stop, ``rebound_stop`` the
 rebound one: both are the catalogue's ``bump_stop`` effect, each side with its own clearance)."""
 NOT_CANDIDATES = {
@@ -133,7 +133,8 @@ class Candidate:
     """Parameter fields scaled by a parameter-error candidate."""
     scale: float = 1.0
     """Reference magnitude for relevance: static tyre load [N] (friction), largest nominal
-    deflection on the stop's side [m] (stops), channel RMS (sensor offset), time step [s] (lag)."""
+    deflection on the stop's side [m] (stops), 95th percentile of strut speed [m/s] (damper
+    knee), channel RMS (sensor offset), time step [s] (lag)."""
 
     @property
     def n_params(self) -> int:
@@ -249,15 +250,24 @@ def _side_quantiles(deflection: np.ndarray, sign: float) -> np.ndarray:
     return np.append(np.quantile(side, [0.5, 0.85, 0.93, 0.97, 0.99]), side.max())
 
 
+def _speed_quantiles(deflection: np.ndarray, dt: float) -> np.ndarray:
+    """Strut-speed quantiles 50/80/95 % [m/s] from the predicted deflection sampled every ``dt``."""
+    speed = np.abs(np.diff(np.asarray(deflection, dtype=float))) / dt
+    if speed.size < 8 or not np.any(speed > 0):
+        return np.array([0.05, 0.1, 0.2])
+    return np.quantile(speed, [0.5, 0.8, 0.95])
+
+
 def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
                      channels: dict[str, float] | None = None, dt: float = 0.005
                      ) -> tuple[list[Candidate], dict[str, str]]:
     """Candidates for ``nominal`` and the reasons the others are skipped.
 
-    ``deflection``: suspension deflections the nominal model predicts on the fit logs [m]
-    (sizes the end-stop clearance grids); ``has_force``: whether the fit logs excite the
-    actuator (needed by ``actuator_lag`` and ``actuator_gain``); ``channels``: measured
-    channel -> RMS on the fit logs (one ``sensor_gain`` and ``sensor_offset`` candidate each);
+    ``deflection``: suspension deflections the nominal model predicts on the fit logs [m],
+    one sample every ``dt`` (sizes the end-stop clearance and damper-knee grids);
+    ``has_force``: whether the fit logs excite the actuator (needed by ``actuator_lag`` and
+    ``actuator_gain``); ``channels``: measured channel -> RMS on the fit logs (one
+    ``sensor_gain`` and ``sensor_offset`` candidate each);
     ``dt``: log sample period [s].
     """
     model = nominal.build()
@@ -282,6 +292,17 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
             grid = (0.7 * c_ref, 1.5 * c_ref)
             specs = (ParamSpec("rebound_damping", 0.02 * c_ref, 50 * c_ref, grid, "N s/m"),
                      ParamSpec("compression_damping", 0.02 * c_ref, 50 * c_ref, grid, "N s/m"))
+        elif name == "damper_knee":
+            if c_nom <= 0:
+                skipped[name] = "the nominal strut has no damper to shape"
+                continue
+            # The knee is observable only among the speeds the logs reach: its scale is the
+            # 95th percentile of strut speed (a knee above it shapes under 5 % of the samples).
+            q = _speed_quantiles(deflection, dt)
+            scale = float(q[2])
+            specs = (ParamSpec("knee_velocity", 0.1 * float(q[0]), 3.0 * scale, (float(q[0]), float(q[1])),
+                               "m/s"),
+                     ParamSpec("high_speed_ratio", 0.02, 5.0, (0.5, 1.6), "-"))
         elif name == "coulomb_friction":
             scale = weight
             specs = (ParamSpec("friction_force", 1e-3 * weight, 0.5 * weight,

@@ -27,6 +27,8 @@ SENSOR_OFFSET_TOLERANCE = 0.05
 """Sensor offset below this fraction of the channel's RMS is "nominal within tolerance"."""
 ASYMMETRY_TOLERANCE = 0.15
 """Rebound/compression damping ratio within this of 1 is a symmetric damper."""
+KNEE_TOLERANCE = 0.15
+"""High-speed over low-speed damping slope within this of 1 is a linear damper."""
 FRICTION_TOLERANCE = 0.005
 """Friction below this fraction of the static tyre load is negligible."""
 LAG_TOLERANCE = 5e-4
@@ -67,6 +69,15 @@ def irrelevance(cand: Candidate, values: dict[str, float], nominal: Vehicle,
         ratio = values["rebound_damping"] / values["compression_damping"]
         if abs(ratio - 1.0) < ASYMMETRY_TOLERANCE:
             return f"rebound/compression ratio {ratio:.3g}: a symmetric damper (a damping change)"
+        return None
+    if cand.name == "damper_knee":
+        ratio, knee = values["high_speed_ratio"], values["knee_velocity"]
+        if abs(ratio - 1.0) < KNEE_TOLERANCE:
+            return f"high/low-speed slope ratio {ratio:.3g}: a linear damper"
+        if knee >= cand.scale:
+            return f"knee {knee:.3g} m/s above the 95th percentile of strut speed ({cand.scale:.3g} m/s)"
+        if contains("high_speed_ratio", 1.0):
+            return "slope-ratio interval contains 1"
         return None
     if cand.name == "coulomb_friction":
         f = values["friction_force"]

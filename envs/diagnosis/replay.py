@@ -66,16 +66,21 @@ class Replay:
 def linear_part(vehicle: Vehicle) -> Vehicle:
     """The vehicle without its nonlinear effects (same states, so states carry over).
 
-    An asymmetric damper becomes a linear one with the mean coefficient: the reference
+    An asymmetric damper becomes a linear one with the mean coefficient, and a damper knee
+    scales it by the mean of its two slopes (``(1 + high_speed_ratio) / 2``): the reference
     trajectory then stays close to the nonlinear one and a short warm-up suffices.
     """
     fx = vehicle.effects
     out = vehicle.replace(effects=fx.replace(**{n: None for n in NONLINEAR_EFFECTS}))
+    fields = strut_damping_fields(vehicle.params)
+    coef = {f: float(getattr(vehicle.params, f)) for f in fields}
     da = fx.damper_asymmetry
     if da is not None:
-        mean = 0.5 * (da.rebound_damping + da.compression_damping)
-        fields = strut_damping_fields(vehicle.params)
-        out = out.replace(params=vehicle.params.replace(**dict.fromkeys(fields, mean)))
+        coef = dict.fromkeys(fields, 0.5 * (da.rebound_damping + da.compression_damping))
+    if fx.damper_knee is not None:
+        coef = {f: c * 0.5 * (1.0 + fx.damper_knee.high_speed_ratio) for f, c in coef.items()}
+    if da is not None or fx.damper_knee is not None:
+        out = out.replace(params=vehicle.params.replace(**coef))
     return out
 
 

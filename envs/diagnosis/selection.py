@@ -8,7 +8,8 @@ penalty per fitted parameter, and at least 1 % of ``J``.
 1. **Alone:** every candidate is fitted on the fit logs and scored on the holdout logs.
 2. **Forward:** the first term is the best solo candidate; later ones are ranked by a score
    test on the current fit residual (a dominant first effect distorts the other solo fits),
-   the best few fitted on top of the current terms, the winner refitted jointly.
+   the best few fitted on top of the current terms, the best two of those refitted jointly
+   and the better joint fit taken.
 3. **Backward:** a term whose removal (the rest refitted) the test does not reject is dropped,
    so an early partial explanation is not kept once the true ones are in.
 4. **Pairs:** if a gap above noise remains, greedy search may have been misled by a first
@@ -58,9 +59,11 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
             break
         best = min(trials, key=lambda s: _penalised(s, att, j_noise))
         if current is not None:
-            att.tick(f"joint {'+'.join(best.names)}")
-            joint = att.fit(best.terms, max_nfev=rules.joint_nfev)
-            best = joint if joint.j_fit <= best.j_fit else best
+            order = sorted(trials, key=lambda s: _penalised(s, att, j_noise))[:rules.joint_top]
+            joints = att.fit_many([(s.terms, {"max_nfev": rules.joint_nfev}) for s in order],
+                                  [f"joint {'+'.join(s.names)}" for s in order])
+            refits = [j if j.j_fit <= s.j_fit else s for s, j in zip(order, joints)]
+            best = min(refits, key=lambda s: _penalised(s, att, j_noise))
         added = best.n_params - (current.n_params if current else 0)
         need = rules.threshold(j_cur, j_noise, added)
         gain = j_cur - best.j_holdout

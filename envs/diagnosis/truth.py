@@ -80,6 +80,8 @@ class _Plant:
             self.k0, self.k1, self.rate = z.alpha * z.E0, z.alpha * z.E1, z.E1 / z.C1
         da = fx.damper_asymmetry
         self.asym = (da.rebound_damping, da.compression_damping) if da else None
+        kn = fx.damper_knee
+        self.knee = (kn.knee_velocity, kn.high_speed_ratio) if kn else None
         cf = fx.coulomb_friction
         self.friction = (cf.friction_force, cf.smoothing_velocity) if cf else None
         bs = fx.bump_stop
@@ -93,10 +95,12 @@ class _Plant:
         self.n = 2 * nq + (1 if self.mount else 0) + (1 if self.tau else 0)
 
     def strut_tension(self, d: float, dd: float) -> float:
-        if self.asym is None:
-            f = self.k * d + self.c * dd
+        c = self.c if self.asym is None else (self.asym[0] if dd > 0 else self.asym[1])
+        if self.knee is not None and abs(dd) > self.knee[0]:
+            rate = math.copysign(self.knee[0] + self.knee[1] * (abs(dd) - self.knee[0]), dd)
         else:
-            f = self.k * d + (self.asym[0] if dd > 0 else self.asym[1]) * dd
+            rate = dd
+        f = self.k * d + c * rate
         if self.friction is not None:
             f += self.friction[0] * math.tanh(dd / self.friction[1])
         if self.stop is not None:

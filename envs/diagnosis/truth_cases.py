@@ -10,6 +10,11 @@ the parameter is an **equivalent**, defined on the truth's own fit-log motion:
   truth's damper force (plus any viscous friction term) against the deflection rate, over the
   fit log's internal-rate samples on that side (``sum v F / sum v^2``). Sides within 10 % of
   each other are one damping (``damping_error`` if more than 3 % off nominal, else nothing);
+* damper knee (``damper_knee``, for a truth damper with knees): the catalogue law with one
+  knee and one high/low slope ratio for both sides, fitted in least squares to the truth's
+  damper force over the fit log's rates (:func:`knee_equivalent`); the damper's sides are then
+  its low-speed slopes. No knee is expected when the ratio is within 15 % of 1 or fewer than
+  5 % of the rates exceed the knee;
 * friction (``coulomb_friction``): least-squares level ``F`` of ``F tanh(v / 0.01 m/s)`` (the
   catalogue's smoothing) fitted to the dry Stribeck force over the fit log's rates;
 * stops (``bump_stop`` compression, ``rebound_stop``): the linear stop (clearance and stiffness)
@@ -51,6 +56,10 @@ RELEVANT = 0.03
 """Relative change below which a parameter counts as nominal."""
 SIDES_DIFFER = 0.10
 """Relative difference of the two damper equivalents beyond which the answer is an asymmetry."""
+KNEE_RELEVANT = 0.15
+"""High- over low-speed damping slope within this of 1 is a linear damper (no knee)."""
+KNEE_SHARE = 0.05
+"""Fraction of the fit log's strut speeds that must exceed a knee for it to be in the log."""
 PARAMS = ("sprung_mass", "unsprung_mass", "spring_stiffness", "damping", "tire_stiffness")
 
 
@@ -248,13 +257,21 @@ def answer(
     v = np.concatenate([f["susp_vel"] for f in fit])
     d = np.concatenate([f["susp_defl"] for f in fit])
     viscous = parts.friction[3] * c_nom if parts.friction else 0.0
-    slopes = []
+    slopes, sides = [], []
     for side, sel in ((parts.rebound, v > 0), (parts.compression, v < 0)):
         speed = np.abs(v[sel])
         force = damper_force(side, c_true, speed) + viscous * speed
         slopes.append(float(np.sum(speed * force) / np.sum(speed**2)))
+        sides.append((speed, force))
+    kneed = any(s is not None and s[0] != s[1] for s in (parts.rebound, parts.compression))
+    knee = knee_equivalent(*sides) if kneed else None
+    if knee is not None:
+        slopes = list(knee[:2])
+        expected["damper_knee"] = {"knee_velocity": knee[2], "high_speed_ratio": knee[3]}
+        law["damper_knee"] = False
     sides_differ = abs(slopes[0] - slopes[1]) > SIDES_DIFFER * 0.5 * (slopes[0] + slopes[1])
     exact_damper = all(s is None or s[0] == s[1] for s in (parts.rebound, parts.compression)) and not viscous
+    exact_damper = exact_damper and knee is None
     if sides_differ:
         expected["damper_asymmetry"] = {"rebound_damping": slopes[0], "compression_damping": slopes[1]}
         law["damper_asymmetry"] = exact_damper
@@ -290,6 +307,49 @@ def answer(
             expected[f"sensor_{kind}.{ch}"] = {kind: val}
             law[f"sensor_{kind}.{ch}"] = True
     return expected, {k: law[k] for k in expected}
+
+
+def knee_equivalent(rebound: tuple[np.ndarray, np.ndarray], compression: tuple[np.ndarray, np.ndarray]
+                    ) -> tuple[float, float, float, float] | None:
+    """The catalogue ``damper_knee`` (with its damper) closest to a truth damper, or None when
+    no knee is relevant.
+
+    ``rebound``, ``compression``: ``(speed [m/s], force magnitude [N])`` of the fit log's
+    samples on each side. Least squares over every sample of ``c_side (min(s, vk) + r max(s - vk,
+    0))``: for a knee ``vk`` and ratio ``r`` each side's slope ``c_side`` is closed form; ``r``
+    is a bounded scalar search per knee on a grid of speed quantiles. Returns ``(c_rebound,
+    c_compression [N s/m], knee_velocity [m/s], high_speed_ratio)``; None when the ratio is
+    within :data:`KNEE_RELEVANT` of 1 or fewer than :data:`KNEE_SHARE` of the samples exceed
+    the knee (the knee is not in the log).
+    """
+    from scipy.optimize import minimize_scalar
+
+    speeds = np.concatenate([rebound[0], compression[0]])
+
+    def fit(vk: float, r: float) -> tuple[float, list[float]]:
+        sse, cs = 0.0, []
+        for s, f in (rebound, compression):
+            h = np.minimum(s, vk) + r * np.maximum(s - vk, 0.0)
+            c = float(np.sum(h * f) / np.sum(h * h))
+            sse += float(np.sum((f - c * h) ** 2))
+            cs.append(c)
+        return sse, cs
+
+    def best_ratio(vk: float):
+        return minimize_scalar(lambda r: fit(vk, r)[0], bounds=(0.0, 5.0), method="bounded",
+                               options={"xatol": 1e-5})
+
+    grid = np.quantile(speeds, np.linspace(0.05, 0.995, 90))
+    sse = [best_ratio(float(vk)).fun for vk in grid]
+    i = int(np.argmin(sse))
+    res = minimize_scalar(lambda vk: best_ratio(vk).fun, method="bounded", options={"xatol": 1e-6},
+                          bounds=(float(grid[max(i - 1, 0)]), float(grid[min(i + 1, grid.size - 1)])))
+    vk = float(res.x) if res.fun <= sse[i] else float(grid[i])
+    r = float(best_ratio(vk).x)
+    if abs(r - 1.0) <= KNEE_RELEVANT or np.mean(speeds > vk) < KNEE_SHARE:
+        return None
+    cs = fit(vk, r)[1]
+    return cs[0], cs[1], vk, r
 
 
 def equivalent_lag(wn: float, zeta: float, delay: float) -> tuple[float, float]:

@@ -109,9 +109,10 @@ def simulated_vehicle(nominal: Vehicle, options: EnvOptions) -> Vehicle:
         extra["actuator_limits"] = ActuatorLimits(max_force=act.max_force, max_rate=act.max_rate)
     vehicle = nominal.with_effects(Effects(**extra)) if extra else nominal
     if act.type == "semi_active":
-        if vehicle.effects.damper_asymmetry is not None:
+        shaped = [n for n in ("damper_asymmetry", "damper_knee") if getattr(vehicle.effects, n) is not None]
+        if shaped:
             raise ValueError("actuator 'semi_active' replaces the passive damper; "
-                             "it cannot be combined with the damper_asymmetry effect")
+                             f"it cannot be combined with the {' and '.join(shaped)} effect")
         zero = {f: 0.0 for f in strut_damping_fields(vehicle.params)}
         vehicle = vehicle.replace(params=dataclasses.replace(vehicle.params, **zero))
     return vehicle

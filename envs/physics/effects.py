@@ -40,6 +40,35 @@ class DamperAsymmetry:
 
 
 @dataclass(frozen=True)
+class DamperKnee:
+    """Knee-shaped damper: above ``knee_velocity`` the damping slope becomes
+    ``high_speed_ratio`` times the low-speed one, in rebound and compression.
+
+    Digressive (blow-off valves opening, ``high_speed_ratio < 1``) is how most road dampers
+    are built; progressive (``> 1``) exists too. It shapes whichever damper the strut has: the
+    linear damping or the two sides of ``damper_asymmetry``, so the low-speed coefficient is
+    that damper's and the force stays continuous at the knee::
+
+        F = c v                                        |v| <= knee_velocity
+        F = c sign(v) (knee_velocity + r (|v| - knee_velocity))   beyond
+    """
+
+    nonlinear: ClassVar[bool] = True
+    """Whether the effect makes the dynamics nonlinear; nonlinear effects
+    are removed to form a model's linear part."""
+
+    knee_velocity: float
+    """Strut speed at the knee, both sides [m/s]."""
+    high_speed_ratio: float
+    """Slope above the knee over the slope below it [-] (< 1 digressive, > 1 progressive)."""
+
+    def __post_init__(self) -> None:
+        _coerce_floats(self)
+        check_positive(self, "knee_velocity")
+        check_positive(self, "high_speed_ratio", allow_zero=True)
+
+
+@dataclass(frozen=True)
 class CoulombFriction:
     """Dry friction in the strut (seals, bushings): F = friction_force tanh(d_dot / v_s).
 
@@ -211,6 +240,7 @@ class MountViscoelasticity:
 
 EFFECT_TYPES: dict[str, type] = {
     "damper_asymmetry": DamperAsymmetry,
+    "damper_knee": DamperKnee,
     "coulomb_friction": CoulombFriction,
     "bump_stop": BumpStop,
     "tire_liftoff": TireLiftoff,
@@ -231,6 +261,7 @@ class Effects:
     """A set of switched-on effects; each field is an effect's parameters or ``None`` (off)."""
 
     damper_asymmetry: DamperAsymmetry | None = None
+    damper_knee: DamperKnee | None = None
     coulomb_friction: CoulombFriction | None = None
     bump_stop: BumpStop | None = None
     tire_liftoff: TireLiftoff | None = None

@@ -244,10 +244,15 @@ class VehicleModel:
         s = self._strut_cols
         if self._struts.size:
             ds, dds = d[:, s], dd[:, s]
+            coef = self.c[s]
             if fx.damper_asymmetry is not None:
                 da = fx.damper_asymmetry
                 coef = np.where(dds > 0, da.rebound_damping, da.compression_damping)
                 f[:, s] = ds * self.k[s] + coef * dds
+            if fx.damper_knee is not None:
+                kn = fx.damper_knee
+                excess = np.maximum(np.abs(dds) - kn.knee_velocity, 0.0)
+                f[:, s] -= (1.0 - kn.high_speed_ratio) * coef * np.copysign(excess, dds)
             if fx.coulomb_friction is not None:
                 cf = fx.coulomb_friction
                 f[:, s] += cf.friction_force * np.tanh(dds / cf.smoothing_velocity)

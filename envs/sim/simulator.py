@@ -314,6 +314,11 @@ def _fastest_rate(model: VehicleModel, A: np.ndarray) -> float:
         extra_c += tc.damping
     if fx.damper_asymmetry is not None:
         extra_c += max(fx.damper_asymmetry.rebound_damping, fx.damper_asymmetry.compression_damping)
+    if fx.damper_knee is not None and fx.damper_knee.high_speed_ratio > 1:
+        c_side = float(np.max(model.c)) if model.c.size else 0.0
+        if fx.damper_asymmetry is not None:
+            c_side = max(c_side, fx.damper_asymmetry.rebound_damping, fx.damper_asymmetry.compression_damping)
+        extra_c += (fx.damper_knee.high_speed_ratio - 1.0) * c_side
     if fx.coulomb_friction is not None:
         extra_c += fx.coulomb_friction.friction_force / fx.coulomb_friction.smoothing_velocity
     k_max = float(np.max(model.k)) + extra_k if model.k.size else extra_k

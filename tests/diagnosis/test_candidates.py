@@ -8,8 +8,9 @@ from suspension_gym.envs.diagnosis.candidates import CANDIDATE_NAMES, build_cand
 from suspension_gym.envs.diagnosis.variant import Variant
 from suspension_gym.envs.physics.effects import EFFECT_TYPES, make_effect
 
-ISSUE_CANDIDATES = {"damper_asymmetry", "coulomb_friction", "bump_stop", "rebound_stop", "tire_liftoff",
-                    "actuator_lag", "mount_viscoelasticity", "unsprung_mass_error", "sprung_mass_error",
+ISSUE_CANDIDATES = {"damper_asymmetry", "damper_knee", "coulomb_friction", "bump_stop", "rebound_stop",
+                    "tire_liftoff", "actuator_lag", "mount_viscoelasticity", "unsprung_mass_error",
+                    "sprung_mass_error",
                     "spring_stiffness_error", "damping_error", "tire_stiffness_error", "actuator_gain"}
 
 

@@ -143,7 +143,8 @@ def test_generation_is_deterministic(quarter, tmp_path):
     for label in ("fit", "holdout"):
         assert a["paths"][label].read_text() == b["paths"][label].read_text()
         assert a["paths"][label].read_text() != c["paths"][label].read_text()
-    assert a["expected"] == b["expected"] and set(a["expected"]) == {"damper_asymmetry", "coulomb_friction"}
+    assert a["expected"] == b["expected"]
+    assert set(a["expected"]) == {"damper_asymmetry", "damper_knee", "coulomb_friction"}
     manifest = json.loads(a["paths"]["fit"].with_suffix(".json").read_text())
     assert "effects" not in manifest and manifest["model"] == "quarter_car"  # blind: nominal only
 

@@ -14,6 +14,7 @@ from suspension_gym.envs.sim.simulator import Simulator
 
 EFFECTS = {
     "damper_asymmetry": {"rebound_damping": 4000.0, "compression_damping": 900.0},
+    "damper_knee": {"knee_velocity": 0.08, "high_speed_ratio": 0.4},
     "coulomb_friction": {"friction_force": 120.0},
     "bump_stop": {"clearance": 0.012, "stiffness": 2e5},
     "tire_liftoff": {},
@@ -69,7 +70,8 @@ def test_fast_path_equals_simulator_step_with_gain(nominal, inputs):
     np.testing.assert_allclose(fast, slow, rtol=1e-9, atol=1e-9 * np.abs(slow).max())
 
 
-@pytest.mark.parametrize("effect", ["damper_asymmetry", "coulomb_friction", "bump_stop", "tire_liftoff"])
+@pytest.mark.parametrize("effect", ["damper_asymmetry", "damper_knee", "coulomb_friction", "bump_stop",
+                                    "tire_liftoff"])
 def test_segmented_matches_sequential(nominal, inputs, effect):
     vehicle = nominal.with_effects({effect: EFFECTS[effect]})
     rep = Replayer([_log(nominal, inputs)])  # the defaults every diagnosis uses

@@ -17,6 +17,7 @@ from suspension_gym.envs.sim.simulator import Simulator
 P = QuarterCarParams(250.0, 35.0, 16000.0, 1200.0, 160000.0, 150.0)
 ALL_EFFECTS = {
     "damper_asymmetry": {"rebound_damping": 1800.0, "compression_damping": 600.0},
+    "damper_knee": {"knee_velocity": 0.1, "high_speed_ratio": 0.4},
     "coulomb_friction": {"friction_force": 60.0},
     "bump_stop": {"clearance": 0.012, "stiffness": 1.5e5},
     "tire_liftoff": {},
