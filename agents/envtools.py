@@ -39,6 +39,40 @@ def make_env(env_id: str, num_envs: int | None = None, **kwargs: Any):
                          f"{list(suspension_gym.ENV_IDS)}") from exc
 
 
+def held_out_roads(env_id: str, kwargs: Mapping[str, Any] | None) -> dict[str, Any]:
+    """``kwargs`` for held-out evaluation on ``env_id``: where the env reads its roads from a
+    road bank (``road_bank``, on by default in the -v2 ids), the held-out bank instead
+    (:func:`~suspension_gym.envs.gym.road_bank.held_out`: another seed), so that evaluation
+    never drives the roads of training. Otherwise ``kwargs`` unchanged."""
+    from ..envs.gym.road_bank import RoadBankConfig, held_out
+
+    kwargs = dict(kwargs or {})
+    if "road_bank" in kwargs:
+        bank = kwargs["road_bank"]
+    else:
+        bank = _registered_options(env_id).get("road_bank")
+    if bank is None:
+        return kwargs
+    if not isinstance(bank, RoadBankConfig):
+        bank = RoadBankConfig(**dict(bank))
+    return {**kwargs, "road_bank": held_out(bank)}
+
+
+def _registered_options(env_id: str) -> Mapping[str, Any]:
+    """Default keywords of a registered suspension env (``{}`` for any other id)."""
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    import suspension_gym  # noqa: F401  (registers the ids)
+
+    try:
+        entry = gym.spec(env_id).entry_point
+    except gym.error.Error:
+        return {}
+    defaults = getattr(load_env_creator(entry) if isinstance(entry, str) else entry, "defaults", None)
+    return dict(getattr(defaults, "options", {}) or {})
+
+
 def core_of(env: Any):
     """The batched core of a single, wrapped or vector suspension environment."""
     for candidate in (env, getattr(env, "unwrapped", None)):

@@ -52,7 +52,9 @@ def rollout(env_id: str, policy: Policy, seeds: Sequence[int], env_kwargs: Mappi
         Keep time histories of the comfort signals (raw and weighted), tyre-load ratio,
         deflection and actuator force, for plots.
     env:
-        An already made vector env to reuse (its configuration must match).
+        An already made vector env to reuse (its configuration must match). Otherwise the
+        env is made with the held-out road bank where it reads one
+        (:func:`~.envtools.held_out_roads`).
     merge_policy:
         Apply the policy's ``env_kwargs`` on top of ``env_kwargs`` (False: ``env_kwargs`` is
         already the complete configuration).
@@ -62,7 +64,7 @@ def rollout(env_id: str, policy: Policy, seeds: Sequence[int], env_kwargs: Mappi
     n = len(seeds)
     kwargs = envtools.merge_kwargs(env_kwargs, policy.env_kwargs if merge_policy else None)
     if env is None:
-        env = envtools.make_env(env_id, n, **kwargs)
+        env = envtools.make_env(env_id, n, **envtools.held_out_roads(env_id, kwargs))
     core = envtools.core_of(env)
     dt = core.options.dt
     steps_max = core.T

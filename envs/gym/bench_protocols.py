@@ -17,6 +17,9 @@ and interleaved rounds as CartPole-v1's own vector env (median reported):
     the single env (:func:`gymnasium.make`, wrappers included) with fresh random actions,
     ``sample`` and ``table``, resetting at every episode end.
 
+An id followed by ``+bank`` is that env with its roads read from the road bank
+(``road_bank={}``, :mod:`.road_bank`): the -v0 physics with the resets of the -v2 ids.
+
 The per-reset cost is reported in microseconds: for the vector env, the extra time of the
 ``held`` round over the same loop with the zero action held (passive vehicles, hardly any
 episode end), divided by the extra episode ends; for the single env, the mean time of
@@ -33,20 +36,34 @@ from typing import Any
 
 import numpy as np
 
-DEFAULT_ENVS = ("suspension_gym/QuarterCar-v0", "suspension_gym/QuarterCar-v1",
-                "suspension_gym/HalfCar-v0", "suspension_gym/HalfCar-v1")
+DEFAULT_ENVS = ("suspension_gym/QuarterCar-v0", "suspension_gym/QuarterCar-v0+bank",
+                "suspension_gym/QuarterCar-v2", "suspension_gym/HalfCar-v0",
+                "suspension_gym/HalfCar-v0+bank", "suspension_gym/HalfCar-v2")
 REFERENCE = "CartPole-v1"
-TARGETS = {  # throughput targets: ratios to CartPole-v1's vector env under the same protocol
-    "held": {"suspension_gym/QuarterCar-v0": 0.5, "suspension_gym/HalfCar-v0": 0.2},
-    "fresh": {"suspension_gym/QuarterCar-v0": 0.8, "suspension_gym/HalfCar-v0": 0.3},
-    "single": {"suspension_gym/QuarterCar-v0": 0.5, "suspension_gym/HalfCar-v0": 0.5},
+BANK = "+bank"
+_GOALS = {  # throughput targets: ratios to CartPole-v1's vector env under the same protocol
+    "held": {"QuarterCar": 0.5, "HalfCar": 0.2},
+    "fresh": {"QuarterCar": 0.8, "HalfCar": 0.3},
+    "single": {"QuarterCar": 0.5, "HalfCar": 0.5},
 }
+TARGETS = {protocol: {f"suspension_gym/{name}{version}": goal for name, goal in goals.items()
+                      for version in ("-v0", "-v0" + BANK, "-v2")}
+           for protocol, goals in _GOALS.items()}
+"""The issue's targets (set for the -v0 ids), shown for their bank variants and -v2 too."""
 
 
-def _vector(env_id: str, n: int):
+def env_args(spec: str) -> tuple[str, dict[str, Any]]:
+    """(registered id, keywords) of a benchmark entry: ``ID`` or ``ID+bank``."""
+    if spec.endswith(BANK):
+        return spec[:-len(BANK)], {"road_bank": {}}
+    return spec, {}
+
+
+def _vector(spec: str, n: int):
     import gymnasium as gym
 
-    return gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+    env_id, kwargs = env_args(spec)
+    return gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
 
 
 def _ends(terminated, truncated) -> int:
@@ -146,6 +163,8 @@ def run_protocol_benchmark(env_ids=DEFAULT_ENVS, n: int = 4096, rounds: int = 3,
         tables[e] = [env.action_space.sample() for _ in range(fresh_steps)]
     runs: dict[str, dict[str, list]] = {e: {"held": [], "zero": [], "sample": [], "table": []} for e in ids}
     try:
+        for env in vec.values():  # first calls (the bank reader's compiled copy) out of the rounds
+            _held(env, 2, seed=0)
         for r in range(rounds):
             for e in ids:  # interleaved: a burst of load slows one round of every env
                 env = vec[e]
@@ -170,7 +189,7 @@ def run_protocol_benchmark(env_ids=DEFAULT_ENVS, n: int = 4096, rounds: int = 3,
                 "vector_autoreset": 1e6 * extra_s / extra_ends if extra_ends > 0 else None,
                 "held_zero_env_steps_per_s": zero["env_steps_per_s"],
                 "zero_action_episode_ends": zero["episode_ends"]}
-    singles = {e: gym.make(e) for e in ids}
+    singles = {e: gym.make(env_args(e)[0], **env_args(e)[1]) for e in ids}
     single_tables = {}
     for e, env in singles.items():
         env.action_space.seed(7)
@@ -240,21 +259,21 @@ def format_protocol_table(result: dict[str, Any]) -> str:
         kind, src = key.split("_")
         return result[kind][e][src]["env_steps_per_s" if kind == "fresh" else "steps_per_s"]
 
-    head = f"{'environment':32s} " + " ".join(f"{c[1]:>20s}" for c in cols) + f" {'resets/step':>12s}"
+    head = f"{'environment':36s} " + " ".join(f"{c[1]:>20s}" for c in cols) + f" {'resets/step':>12s}"
     lines = [head, "-" * len(head)]
     for e in ids:
         resets = statistics.median(result["held"][e]["episode_ends"]) / max(result["held_steps"], 1)
-        lines.append(f"{e:32s} " + " ".join(f"{rate(e, c[0]):20,.0f}" for c in cols) + f" {resets:12.1f}")
+        lines.append(f"{e:36s} " + " ".join(f"{rate(e, c[0]):20,.0f}" for c in cols) + f" {resets:12.1f}")
         if e in result["ratios"]:
             r = result["ratios"][e]
-            lines.append(f"{'  x ' + ref:32s} " + " ".join(f"{r[c[0]]:20.2f}" for c in cols))
+            lines.append(f"{'  x ' + ref:36s} " + " ".join(f"{r[c[0]]:20.2f}" for c in cols))
     lines += ["", f"held: one random action per vehicle for {result['held_steps']} steps after a reset; "
               f"fresh: {result['fresh_steps']} steps of fresh random actions after a reset "
               "(sample: action_space.sample() each step; table: drawn before the timing); "
               f"median of {result['rounds']} interleaved rounds.", "per-reset cost [us]:"]
     for e, c in result["per_reset_us"].items():
         vec = c.get("vector_autoreset")
-        lines.append(f"  {e:32s} vector autoreset {'n/a' if vec is None else f'{vec:8.1f}'} per vehicle, "
+        lines.append(f"  {e:36s} vector autoreset {'n/a' if vec is None else f'{vec:8.1f}'} per vehicle, "
                      f"single env.reset() {c['single_reset']:8.1f}")
     lines += [f"[{'PASS' if ok else 'FAIL'}] {name}" for name, ok in result["targets"].items()]
     m = result["machine"]

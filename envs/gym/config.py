@@ -16,6 +16,7 @@ from typing import Any
 
 from ..checks import positive
 from ..roads import ISO8608_CLASSES, Road
+from .road_bank import RoadBankConfig
 
 OBSTACLE_RANGES: dict[str, dict[str, tuple[float, float]]] = {
     "cosine_bump": {"height": (0.02, 0.06), "length": (0.3, 1.5)},
@@ -260,6 +261,7 @@ class EnvOptions:
     sensor_delay: float = 0.0
     termination: TerminationConfig = field(default_factory=TerminationConfig)
     domain_randomization: tuple[tuple[str, float, float], ...] = ()
+    road_bank: RoadBankConfig | None = None
 
     @property
     def episode_steps(self) -> int:
@@ -384,6 +386,8 @@ def parse_options(defaults: EnvDefaults, kwargs: Mapping[str, Any]) -> EnvOption
         if lo is None or not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
             raise ValueError(f"domain_randomization[{key!r}] must be a range 0 < low <= high, got {rng!r}")
         ranges.append((str(key), lo, hi))
+    bank = kw.get("road_bank")
+    bank = None if bank is None else _group(RoadBankConfig, bank, "road_bank")
     return EnvOptions(
         vehicle=kw.get("vehicle", defaults.vehicle), effects=kw.get("effects"), road=road,
         dt=dt, substeps=substeps, episode_length=episode_length, reward=reward, actuator=actuator,
@@ -391,5 +395,5 @@ def parse_options(defaults: EnvDefaults, kwargs: Mapping[str, Any]) -> EnvOption
         preview_sensor=preview_sensor, full_state=bool(kw.get("full_state", False)),
         sensor_noise=tuple((str(k), float(v)) for k, v in noise.items()), sensor_delay=float(delay),
         termination=termination,
-        domain_randomization=tuple(ranges),
+        domain_randomization=tuple(ranges), road_bank=bank,
     )

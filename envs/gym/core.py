@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from .assembly import assemble, make_simulator, randomized_vehicle
+from .bank_reader import BankReader
 from .config import EnvDefaults, EnvOptions
 from .contact_plant import ContactPlant
 from .episode_roads import GRID, EpisodeRoad, EpisodeRoads
@@ -63,7 +64,11 @@ class BatchedSuspension:
                                   max(max(options.preview, default=0.0),
                                       max(options.preview_times, default=0.0) * options.road.speed[0])
                                   + max(options.preview_sensor.distance_error, 0.0), front_rate)
-        self.ring = RoadRing(n, sim.substeps, self.roads.samples, self.roads.lookahead, self.roads.rates)
+        # A road bank: episodes are windows of long realisations, read at every step (a reset
+        # writes nothing); else each episode's road is drawn and stored in the ring at reset.
+        self._bank = options.road_bank is not None
+        self.ring = (BankReader(self.roads, options.road_bank, n, sim.substeps) if self._bank else
+                     RoadRing(n, sim.substeps, self.roads.samples, self.roads.lookahead, self.roads.rates))
         self.semi = asm.damping_range is not None
         per_vehicle = bool(options.domain_randomization)
         u_scale = 1.0 if self.semi else options.actuator.max_force
@@ -148,10 +153,14 @@ class BatchedSuspension:
         reset info lists (speed, road class, obstacle).
         """
         cols = np.asarray(cols, dtype=np.int64)
-        drawn = [self.roads.draw(rng) for rng in rngs]
-        draws = [d for d, _ in drawn]
+        if self._bank:
+            draws = [self.ring.draw(rng) for rng in rngs]
+            r0 = self.ring.start(cols, first_tick, draws)
+        else:
+            drawn = [self.roads.draw(rng) for rng in rngs]
+            draws = [d for d, _ in drawn]
+            r0 = self.roads.fill(self.ring, cols, first_tick, draws, [p for _, p in drawn])
         speeds = np.array([d.speed for d in draws])
-        r0 = self.roads.fill(self.ring, cols, first_tick, draws, [p for _, p in drawn])
         opts = self.options
         if opts.domain_randomization:
             for k, (i, rng) in enumerate(zip(cols, rngs)):

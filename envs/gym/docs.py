@@ -100,6 +100,10 @@ COMMON = r"""
       ``liftoff_penalty``.
     - ``domain_randomization`` (``None``): ``{parameter: (low, high)}`` drawn uniformly per
       episode, SI units; vehicle parameter names or ``"<effect>.<parameter>"``.
+    - ``road_bank`` (``None``; -v2: ``RoadBankConfig()``): read each episode's road from a bank
+      of long ISO 8608 realisations at a random offset: ``seed``, ``length`` [m] per class
+      and speed, ``speed_step`` [m/s] (speeds ``low, low + step, ..., high``). Needs the ISO
+      roads (no ``profile``, fixed ``obstacles`` or preview).
     - ``render_mode`` (``None``): ``"rgb_array"``, a matplotlib side view (vertical motion x5).
 
     Observations are float32 and clipped to a sensor range per unit (m/s^2 +-500, m +-2,
@@ -108,6 +112,13 @@ COMMON = r"""
 
     ## Version History
 
+    - v2 (``QuarterCar``, ``HalfCar``): v1's physics, with the roads read from a road bank
+      (``road_bank``): per ISO class and speed one long exact ISO 8608 realisation (one
+      whole period of the harmonic superposition, so its spectrum is the specification's),
+      read from a random offset, the random obstacle drawn as before; the speed is drawn from
+      10, 11, ..., 30 m/s. A reset draws three numbers (and the obstacle) instead of
+      synthesising a road: the vector envs keep their throughput when episodes end a few at
+      a time. ``road_bank=None`` gives v1.
     - v1: unilateral tyre contact by default (the ``tire_liftoff`` effect): a tyre pushes on
       the road and leaves it instead of pulling, so the tyre load ratio never falls below -1
       (at -1 the tyre is off the road, and the ``liftoff`` term applies). Contact and flight

@@ -54,14 +54,16 @@ class EpisodeDraw(NamedTuple):
     """What one vehicle drew at reset (a tuple: made thousands of times per second).
 
     ``road_class`` (or None), ``speed`` [m/s], ``rng_state`` (the generator state just before
-    the road phases, to rebuild the road exactly) and ``obstacle`` (type and parameters, the
-    position measured from the start [m], or None).
+    the road phases, to rebuild the road exactly), ``obstacle`` (type and parameters, the
+    position measured from the start [m], or None) and, with a road bank, ``bank_offset``
+    (the flat bank index of the episode's grid point 0, see :mod:`.bank_reader`).
     """
 
     road_class: str | None
     speed: float
     rng_state: dict | None
     obstacle: tuple[str, tuple[tuple[str, float], ...]] | None
+    bank_offset: int | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,6 +117,8 @@ class EpisodeRoads:
         k = np.arange(self.n_fft // 2 + 1, dtype=float)
         self._inv_k = np.divide(1.0, k, out=np.zeros_like(k), where=k > 0)
         self._work: dict[str, np.ndarray] = {}
+        self.bank = None
+        """The :class:`~.road_bank.BankSet` episodes are read from, if any (set by its reader)."""
         self.fixed = None
         if config.obstacles:
             self.fixed = road_from_spec({"obstacles": [dict(o) for o in config.obstacles]}, None)
@@ -154,14 +158,18 @@ class EpisodeRoads:
             else:
                 u = rng.random(size)
             ph = (lo, u[lo:max(lo, used)])
-        obstacle = None
-        if cfg.obstacle_probability > 0 and rng.random() < cfg.obstacle_probability:
-            kind = cfg.obstacle_types[int(rng.integers(len(cfg.obstacle_types)))]
-            params = [(k, _uniform(rng, *r)) for k, r in OBSTACLE_RANGES[kind].items()]
-            distance = speed * (self.samples - self.lookahead - 1) * self.h
-            params.append(("position", _uniform(rng, 0.2, 0.8) * distance))
-            obstacle = (kind, tuple(params))
-        return EpisodeDraw(cls, speed, state, obstacle), ph
+        return EpisodeDraw(cls, speed, state, self.obstacle(rng, speed)), ph
+
+    def obstacle(self, rng: np.random.Generator, speed: float) -> tuple | None:
+        """The episode's random obstacle (or None) at ``speed`` [m/s], the last draws."""
+        cfg = self.config
+        if not (cfg.obstacle_probability > 0 and rng.random() < cfg.obstacle_probability):
+            return None
+        kind = cfg.obstacle_types[int(rng.integers(len(cfg.obstacle_types)))]
+        params = [(k, _uniform(rng, *r)) for k, r in OBSTACLE_RANGES[kind].items()]
+        distance = speed * (self.samples - self.lookahead - 1) * self.h
+        params.append(("position", _uniform(rng, 0.2, 0.8) * distance))
+        return (kind, tuple(params))
 
     def band(self, speed: float) -> tuple[int, int]:
         """First and last harmonic of the ISO band realised on the grid of ``speed`` [m/s]."""
@@ -280,7 +288,9 @@ class EpisodeRoads:
         """Rebuild a vehicle's episode road with the roads module (for replays and tests)."""
         x0, dx, start = self.grid(draw)
         z = np.zeros(self.n_pts)
-        if draw.road_class is not None:
+        if draw.bank_offset is not None:  # a window of the bank (itself an iso8608_road)
+            z += self.bank.flat[draw.bank_offset:draw.bank_offset + self.n_pts]
+        elif draw.road_class is not None:
             rng = np.random.Generator(np.random.PCG64())
             rng.bit_generator.state = draw.rng_state
             z += iso8608_road(draw.road_class, (self.n_pts - 1) * dx, rng, dx=dx, n_min=N_MIN,

@@ -7,7 +7,7 @@ import dataclasses
 from .base import SuspensionEnv
 from .config import EnvDefaults
 from .docs import COMMON
-from .quarter_car import LIFTOFF, V1_NOTE
+from .quarter_car import BANK, LIFTOFF, V1_NOTE, V2_NOTE
 
 HALF_CAR = EnvDefaults(
     vehicle="ford_ka_ev_half_car", max_force=2000.0, travel_limit=0.10,
@@ -79,3 +79,16 @@ class HalfCarV1Env(HalfCarEnv):
             "the tyre can leave", "each tyre can leave") + "\n    ## Description", 1)
 
     defaults = HALF_CAR_V1
+
+
+HALF_CAR_V2 = dataclasses.replace(HALF_CAR_V1, options=BANK)
+
+
+_V2_NOTE = V2_NOTE.replace("(``tire_liftoff`` on)", "(``tire_liftoff`` on at both tyres)")
+
+
+class HalfCarV2Env(HalfCarEnv):
+    __doc__ = HalfCarEnv.__doc__.replace("with two seats.\n", "with two seats (-v2).\n", 1).replace(
+        "\n    ## Description", _V2_NOTE + "\n    ## Description", 1)
+
+    defaults = HALF_CAR_V2

@@ -7,6 +7,7 @@ import dataclasses
 from .base import SuspensionEnv
 from .config import EnvDefaults
 from .docs import COMMON
+from .road_bank import RoadBankConfig
 
 QUARTER_CAR = EnvDefaults(
     vehicle="carsim_class_a_quarter_car", max_force=1500.0, travel_limit=0.08,
@@ -32,6 +33,22 @@ LIFTOFF = {"tire_liftoff": {}}
 QUARTER_CAR_V1 = dataclasses.replace(QUARTER_CAR, effects=LIFTOFF)
 IN_WHEEL_V1 = dataclasses.replace(IN_WHEEL, effects=LIFTOFF)
 QUARTER_CAR_PREVIEW_V1 = dataclasses.replace(QUARTER_CAR_PREVIEW, effects=LIFTOFF)
+
+BANK = {"road_bank": RoadBankConfig()}
+"""The option the -v2 ids switch on: roads read from a road bank (``road_bank=None``: off)."""
+QUARTER_CAR_V2 = dataclasses.replace(QUARTER_CAR_V1, options=BANK)
+
+V2_NOTE = r"""
+    ## Version
+
+    This is the -v2 id: the -v1 physics (``tire_liftoff`` on), with each episode's road read
+    from a road bank (keyword ``road_bank``, :class:`~suspension_gym.envs.gym.road_bank.RoadBankConfig`):
+    per ISO class and speed one long exact ISO 8608 realisation (5 km by default), drawn once
+    per process and read from a random offset, so a reset costs a few random draws instead of
+    a road synthesis. The speed is drawn from 10, 11, ..., 30 m/s (``road_bank.speed_step``).
+    Held-out evaluation (``suspension_gym.agents``) reads another bank (``road_bank.seed +
+    1000003``). ``road_bank=None`` gives -v1's fresh road per episode. No preview observations.
+"""
 
 V1_NOTE = r"""
     ## Version
@@ -156,3 +173,10 @@ class QuarterCarPreviewV1Env(QuarterCarPreviewEnv):
         "\n    ## Description", V1_NOTE + "\n    ## Description", 1)
 
     defaults = QUARTER_CAR_PREVIEW_V1
+
+
+class QuarterCarV2Env(QuarterCarEnv):
+    __doc__ = QuarterCarEnv.__doc__.replace("quarter car.\n", "quarter car (-v2).\n", 1).replace(
+        "\n    ## Description", V2_NOTE + "\n    ## Description", 1)
+
+    defaults = QUARTER_CAR_V2

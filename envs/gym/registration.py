@@ -20,11 +20,15 @@ ENVIRONMENTS: dict[str, tuple[str, str]] = {
     "InWheelQuarterCar-v1": ("quarter_car:InWheelQuarterCarV1Env", "vector:InWheelQuarterCarV1VectorEnv"),
     "HalfCar-v1": ("half_car:HalfCarV1Env", "vector:HalfCarV1VectorEnv"),
     "QuarterCarPreview-v1": ("quarter_car:QuarterCarPreviewV1Env", "vector:QuarterCarPreviewV1VectorEnv"),
+    "QuarterCar-v2": ("quarter_car:QuarterCarV2Env", "vector:QuarterCarV2VectorEnv"),
+    "HalfCar-v2": ("half_car:HalfCarV2Env", "vector:HalfCarV2VectorEnv"),
 }
 """Name -> (entry point, vector entry point) inside ``suspension_gym.envs.gym``.
 
 -v1 (unilateral tyre contact, ``tire_liftoff`` on by default) next to -v0 (linear tyre, which
-can pull on the road), which stays registered unchanged for the agents and configs keyed by it."""
+can pull on the road), which stays registered unchanged for the agents and configs keyed by it;
+-v2 (``QuarterCar``, ``HalfCar``): the -v1 physics with the roads read from a road bank
+(``road_bank``, :mod:`.road_bank`), for resets that cost a few random draws."""
 
 ENV_IDS: tuple[str, ...] = tuple(f"{NAMESPACE}/{name}" for name in ENVIRONMENTS)
 """The registered ids, e.g. ``suspension_gym/QuarterCar-v0``."""

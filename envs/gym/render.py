@@ -57,7 +57,7 @@ class SideView:
         now = max(int(core.tick), int(core.first_tick[i])) * ring.S // q
         j = np.rint(xs / (core.draws[i].speed * core.asm.sim.h * q)).astype(np.int64) + now
         j = np.clip(j, first, first + (ring.samples - 1) // q)
-        return ring.row(0, i)[j % (ring.L // q)]
+        return ring.front(i, j)
 
     def frame(self, i: int) -> np.ndarray:
         """(HEIGHT, WIDTH, 3) uint8 image of vehicle ``i``."""

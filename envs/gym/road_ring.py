@@ -81,6 +81,10 @@ class RoadRing:
         extra = w0 + 1 + math.ceil(self.lookahead / self.rates[channel]) + 1
         return np.concatenate([ring, ring[:extra]])
 
+    def front(self, i: int, j: np.ndarray) -> np.ndarray:
+        """Channel 0 at its logical samples ``j`` of vehicle ``i``'s episode (for rendering)."""
+        return self.row(0, i)[np.asarray(j) % (self.L // self.rates[0])]
+
     def read(self, tick: int, dest: np.ndarray) -> None:
         """Write the samples of step ``tick`` into ``dest`` ((sum of S / rate + 1), N): channel
         0's samples in its first rows, then channel 1's, ..."""

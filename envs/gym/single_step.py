@@ -65,6 +65,7 @@ class SingleStep:
     def applies(core) -> bool:
         """Whether ``core`` runs the common path this class implements."""
         return (core.n == 1 and type(core.plant) is LinearPlant and core.plant._vec is not None
+                and getattr(core.ring, "_single", None) is not None
                 and not core.semi and core._plain_obs and core.hist is None
                 and core._prev_hist is None
                 # The info's signals are read before the travel ramps are clamped.

@@ -22,7 +22,7 @@ from .base import CoreDescription, check_render_mode, spaces_of
 from .config import EnvDefaults, parse_options
 from .core import BatchedSuspension, StepResult
 from .episode_roads import EpisodeRoad
-from .half_car import HALF_CAR, HALF_CAR_V1
+from .half_car import HALF_CAR, HALF_CAR_V1, HALF_CAR_V2
 from .quarter_car import (
     IN_WHEEL,
     IN_WHEEL_V1,
@@ -30,6 +30,7 @@ from .quarter_car import (
     QUARTER_CAR_PREVIEW,
     QUARTER_CAR_PREVIEW_V1,
     QUARTER_CAR_V1,
+    QUARTER_CAR_V2,
 )
 from .task import TERMS
 
@@ -220,7 +221,7 @@ def _rows_info(info: dict[str, list], rows: np.ndarray, n: int) -> dict[str, Any
     mask[rows] = True
     for key, values in info.items():
         if isinstance(values[0], str):
-            arr = np.full(n, None, dtype=object)
+            arr = np.empty(n, dtype=object)  # None-filled, without np.full's Python fill
         else:
             arr = np.zeros(n)
         arr[rows] = values
@@ -274,3 +275,15 @@ class QuarterCarPreviewV1VectorEnv(SuspensionVectorEnv):
     """Native vector ``QuarterCarPreview-v1`` (see ``QuarterCarPreviewV1Env``)."""
 
     defaults = QUARTER_CAR_PREVIEW_V1
+
+
+class QuarterCarV2VectorEnv(SuspensionVectorEnv):
+    """Native vector ``QuarterCar-v2`` (see ``QuarterCarV2Env``)."""
+
+    defaults = QUARTER_CAR_V2
+
+
+class HalfCarV2VectorEnv(SuspensionVectorEnv):
+    """Native vector ``HalfCar-v2`` (see ``HalfCarV2Env``)."""
+
+    defaults = HALF_CAR_V2

@@ -74,3 +74,14 @@ def test_bench_cli_runs_the_protocols_beside_the_other_parts(tmp_path, capsys):
     assert "training-like protocols" in capsys.readouterr().out
     report = json.loads((tmp_path / "bench.json").read_text())
     assert set(report) == {"protocols"} and "held" in report["protocols"]
+
+
+def test_bank_entries_run_the_env_with_the_road_bank_and_carry_the_targets():
+    assert bp.env_args(QC + "+bank") == (QC, {"road_bank": {}})
+    assert bp.env_args("suspension_gym/QuarterCar-v2") == ("suspension_gym/QuarterCar-v2", {})
+    for protocol in ("held", "fresh", "single"):
+        goal = bp.TARGETS[protocol][QC]
+        v2 = bp.TARGETS[protocol]["suspension_gym/QuarterCar-v2"]
+        assert bp.TARGETS[protocol][QC + "+bank"] == v2 == goal
+    assert bp._vector(QC + "+bank", 2).unwrapped.options.road_bank is not None
+    assert bp._vector(QC, 2).unwrapped.options.road_bank is None

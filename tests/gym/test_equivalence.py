@@ -32,6 +32,10 @@ VARIANTS = [
     ("suspension_gym/QuarterCar-v1", {"road": {**ROUGH, "obstacle_probability": 1.0}}),
     ("suspension_gym/HalfCar-v1", {"road": ROUGH, "preview": (1.0,)}),
     ("suspension_gym/InWheelQuarterCar-v1", {"actuator": "semi_active", "road": ROUGH}),
+    # -v2: roads read from the bank (obstacle patches; the half car's rear wheel interpolated).
+    ("suspension_gym/QuarterCar-v2", {"road": {**ROUGH, "obstacle_probability": 1.0}}),
+    ("suspension_gym/HalfCar-v2", {"road": {"obstacle_probability": 1.0}, "road_bank": {"length": 400.0}}),
+    (HC, {"road_bank": {"seed": 3, "length": 400.0}, "actuator": "semi_active"}),
 ]
 
 
@@ -69,22 +73,25 @@ def test_same_step_autoreset_matches_sync(tracker, rng):
     tracker.check(1e-12)
 
 
-@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
-def test_large_batch_with_scattered_episode_ends_matches_sync(mode, tracker, rng):
+@pytest.mark.parametrize("mode, env_id, kwargs", [
+    (AutoresetMode.NEXT_STEP, QC, {}), (AutoresetMode.SAME_STEP, QC, {}),
+    (AutoresetMode.NEXT_STEP, "suspension_gym/HalfCar-v2",
+     {"road_bank": {"length": 400.0}, "road": {"obstacle_probability": 0.5}})])
+def test_large_batch_with_scattered_episode_ends_matches_sync(mode, env_id, kwargs, tracker, rng):
     """Many vehicles ending together, with holes where some were reset mid-episode: their
-    metrics come from the record ring in place (NEXT_STEP: one block; SAME_STEP: split at the
-    ring's end), the others' from gathered records; all equal the single envs'."""
+    metrics come from the running sums, and equal the single envs' (from their records)."""
     n = 80
     kw = {"autoreset_mode": mode} if mode == AutoresetMode.SAME_STEP else {}
-    native = gym.make_vec(QC, num_envs=n, **SHORT, **kw)
-    sync = gym.make_vec(QC, num_envs=n, vectorization_mode="sync",
-                        vector_kwargs={"autoreset_mode": mode}, **SHORT)
+    native = gym.make_vec(env_id, num_envs=n, **SHORT, **kw, **kwargs)
+    sync = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync",
+                        vector_kwargs={"autoreset_mode": mode}, **SHORT, **kwargs)
     native.reset(seed=5)
     sync.reset(seed=5)
     mask = np.zeros(n, dtype=bool)
     mask[[3, 40, 41, 79]] = True
     ended = 0
-    for t, a in enumerate(rng.uniform(-1, 1, (130, n, 1))):
+    na = native.single_action_space.shape[0]
+    for t, a in enumerate(rng.uniform(-1, 1, (130, n, na))):
         if t == 17:
             ra, rb = native.reset(options={"reset_mask": mask}), sync.reset(options={"reset_mask": mask})
             tracker.add(ra[0], rb[0], "reset obs")

@@ -20,8 +20,9 @@ QC = "suspension_gym/QuarterCar-v0"
 
 def test_ids_are_registered_with_string_entry_points():
     assert set(ENV_IDS) == set(suspension_gym.ENV_IDS) == {
-        f"suspension_gym/{n}-v{v}"
-        for n in ("QuarterCar", "InWheelQuarterCar", "HalfCar", "QuarterCarPreview") for v in (0, 1)}
+        *(f"suspension_gym/{n}-v{v}"
+          for n in ("QuarterCar", "InWheelQuarterCar", "HalfCar", "QuarterCarPreview") for v in (0, 1)),
+        "suspension_gym/QuarterCar-v2", "suspension_gym/HalfCar-v2"}
     for env_id in ENV_IDS:
         spec = gym.spec(env_id)
         assert isinstance(spec.entry_point, str) and spec.entry_point.startswith("suspension_gym.envs.gym.")
