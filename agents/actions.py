@@ -19,6 +19,19 @@ Johannink et al. 2019): the untrained agent *is* the LQR, and training only has 
 what the LQR gets wrong where it is not optimal (limits, bump stops, lift-off). It needs the
 full state in the observation (``full_state: true``), which the LQR feeds back.
 
+``passive_residual``: the car's strut damper is the task's reward-optimised passive damper
+(:func:`~.tuning.optimise_env_passive`, the strongest simple comparator of a task with force
+and slew limits) and the output is the actuator command on top of it. The network's output
+layer starts at zero (:func:`zero_residual`), so the untrained agent *is* that passive car and
+training only adds what the actuator can do within its limits (residual policy learning:
+Silver et al. 2018, Johannink et al. 2019). The damper is a choice of hardware made once for
+the run (:func:`passive_base`, recorded in the run's ``config.json`` as ``base_damper``); the
+reward normalisers stay those of the task, so its scores compare with the others directly.
+``passive_mpc_residual``: the same car, the output added to the action of the constrained
+MPC (:mod:`.mpc`: force, slew and travel limits, 0.2 s horizon) of that car, the strongest
+classical controller of the limits task; the untrained agent *is* that MPC. Both need the
+full state and the delivered force (``actuator_force``) in the observation.
+
 The transform belongs to the agent (its action head), not to the environment: baselines keep
 driving the env with absolute commands, and a saved agent applies it by itself at
 evaluation (:class:`~.learned.SB3Policy`).
@@ -34,7 +47,9 @@ import numpy as np
 
 from . import envtools
 
-ACTION_MODES = ("absolute", "increment", "lqr_residual")
+ACTION_MODES = ("absolute", "increment", "lqr_residual", "passive_residual", "passive_mpc_residual")
+PASSIVE_BASE_MODES = ("passive_residual", "passive_mpc_residual")
+"""Modes whose car carries the task's optimised passive damper (:func:`passive_base`)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,17 +73,93 @@ class IncrementalAction:
 
 
 class LQRResidualAction:
-    """``env action = clip(lqr(obs) + a, -1, 1)`` with the env's own clipped LQR (:mod:`.baselines`)."""
+    """``env action = clip(lqr(obs) + scale * a, -1, 1)``, the env's own clipped LQR (:mod:`.baselines`)."""
 
-    def __init__(self, env: Any) -> None:
+    def __init__(self, env: Any, scale: float = 1.0) -> None:
         from .baselines import LQRPolicy
 
         self.lqr = LQRPolicy(name="lqr-base")
         self.lqr.reset(env)
+        self.scale = float(scale)
 
     def __call__(self, action: np.ndarray, raw_obs: np.ndarray) -> np.ndarray:
         base = self.lqr.act(np.asarray(raw_obs, dtype=np.float64))
-        return np.clip(base + np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
+        return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
+
+
+class PassiveResidualAction:
+    """``env action = clip(scale * a, -1, 1)``: the passive part is the env's (optimised) damper itself."""
+
+    def __init__(self, scale: float = 1.0) -> None:
+        self.scale = float(scale)
+
+    def __call__(self, action: np.ndarray, raw_obs: np.ndarray) -> np.ndarray:
+        return np.clip(self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
+
+
+class MPCResidualAction:
+    """``env action = clip(mpc(obs) + scale * a, -1, 1)`` with the env's constrained MPC (:mod:`.mpc`)."""
+
+    def __init__(self, env: Any, scale: float = 1.0) -> None:
+        from .mpc import MPCPolicy
+
+        dt = float(envtools.core_of(env).options.dt)
+        self.mpc = MPCPolicy(horizon=max(1, round(0.2 / dt)), dt=dt, name="mpc-base")
+        self.mpc.reset(env)
+        self.scale = float(scale)
+
+    def __call__(self, action: np.ndarray, raw_obs: np.ndarray) -> np.ndarray:
+        base = self.mpc.act(np.asarray(raw_obs, dtype=np.float64))
+        return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
+
+
+def passive_base(env_id: str, env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The ``passive_residual`` base of a task: its reward-optimised passive damper, JSON-ready.
+
+    ``{"vehicle": name, "damping": {field: N s/m}, "reward": {normaliser: value}}``: the
+    task's vehicle (a shipped name), the optimised damping fields and the task's own reward
+    normalisers (pinned, so a changed damper does not rescale the reward). Observation
+    keywords of ``env_kwargs`` are ignored. Simulates the tuning episodes of
+    :func:`~.tuning.optimise_env_passive` (about a hundred episodes for a nonlinear task).
+    """
+    from .catalog import task_kwargs
+    from .tuning import optimise_env_passive
+
+    kw = task_kwargs(env_kwargs)
+    vehicle = envtools.core_of(envtools.make_env(env_id, 1, **kw)).options.vehicle
+    if not isinstance(vehicle, str):
+        raise ValueError("action: passive_residual needs the vehicle as a shipped name or YAML path, "
+                         f"got {type(vehicle).__name__}")
+    opt, policy = optimise_env_passive(env_id, kw, "reward")
+    refs = {k: float(v) for k, v in policy.env_kwargs["reward"].items()}
+    return {"vehicle": vehicle, "damping": {k: float(v) for k, v in opt.values.items()}, "reward": refs}
+
+
+def passive_base_kwargs(base: dict[str, Any]) -> dict[str, Any]:
+    """Env keywords of a :func:`passive_base` record: the vehicle with that damper, the normalisers."""
+    from ..envs.config import load_vehicle
+
+    vehicle = load_vehicle(base["vehicle"])
+    vehicle = vehicle.replace(params=vehicle.params.replace(**base["damping"]))
+    return {"vehicle": vehicle, "reward": dict(base["reward"])}
+
+
+def zero_residual(model: Any) -> None:
+    """Zero the output layer of an SB3 SAC/TD3 actor: its deterministic action is 0 everywhere.
+
+    The hidden layers keep their random initialisation, so the output layer's gradient is not
+    zero and the residual learns from the first update.
+    """
+    import torch
+
+    actors = [model.actor] + ([model.actor_target] if hasattr(model, "actor_target") else [])
+    with torch.no_grad():
+        for actor in actors:
+            linear = [m for m in actor.mu.modules() if isinstance(m, torch.nn.Linear)]
+            if not linear:
+                raise ValueError(f"{type(model).__name__} has no linear output layer to zero")
+            linear[-1].weight.zero_()
+            linear[-1].bias.zero_()
 
 
 def check_mode(mode: str | None) -> str:
@@ -79,17 +170,26 @@ def check_mode(mode: str | None) -> str:
     return mode
 
 
-def action_transform(mode: str | None, env: Any) -> IncrementalAction | LQRResidualAction | None:
-    """The transform of ``mode`` for ``env`` (single, vector or SB3-adapted); None = identity."""
+def action_transform(mode: str | None, env: Any, residual_scale: float | None = None) -> Any:
+    """The transform of ``mode`` for ``env`` (single, vector or SB3-adapted); None = identity.
+
+    ``residual_scale`` (residual modes; default 1): the network output in [-1, 1] times this
+    is the action added to the base, so a small scale bounds what the residual can change.
+    """
     if check_mode(mode) == "absolute":
         return None
+    scale = 1.0 if residual_scale is None else float(residual_scale)
+    if not (math.isfinite(scale) and scale > 0):
+        raise ValueError(f"residual_scale must be a positive number, got {residual_scale!r}")
+    if mode == "passive_residual":
+        return PassiveResidualAction(scale)
     env = _suspension_env(env)
     core = envtools.core_of(env)
-    if mode == "lqr_residual":
+    if mode in ("lqr_residual", "passive_mpc_residual"):
         if not core.options.full_state:
-            raise ValueError("action: lqr_residual needs the full state in the observation "
+            raise ValueError(f"action: {mode} needs the full state in the observation "
                              "(full_state: true)")
-        return LQRResidualAction(env)
+        return (LQRResidualAction if mode == "lqr_residual" else MPCResidualAction)(env, scale)
     names = list(core.layout.obs_names)
     index = np.array([i for i, n in enumerate(names) if n.startswith("actuator_force")], dtype=int)
     if index.size != core.na:
@@ -119,7 +219,7 @@ def _suspension_env(env: Any) -> Any:
     raise ValueError(f"{type(env).__name__} does not wrap a suspension_gym environment")
 
 
-def wrap_vec_env(venv: Any, transform: IncrementalAction | LQRResidualAction | None) -> Any:
+def wrap_vec_env(venv: Any, transform: Any) -> Any:
     """An SB3 VecEnv whose ``step`` takes network outputs (``venv`` itself for the identity)."""
     if transform is None:
         return venv

@@ -134,3 +134,30 @@ class FreezeNormalization(BaseCallback):
         if self.venv.training and self.num_timesteps >= self.steps:
             self.venv.training = False
         return True
+
+
+class CriticBurnIn(BaseCallback):
+    """Keeps the actor's weights fixed until ``steps`` environment steps have run, so only the
+    critic (and the entropy coefficient) learn: the burn-in of residual policy learning
+    (Silver et al. 2018). A zero-initialised residual actor then acts as its base plus the
+    exploration noise while the critic learns the base's values, and its first updates follow
+    a critic fitted to its own behaviour rather than the random warm-up's."""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = int(steps)
+        self.frozen = False
+
+    def _set(self, trainable: bool) -> None:
+        for p in self.model.actor.parameters():
+            p.requires_grad_(trainable)
+        self.frozen = not trainable
+
+    def _on_training_start(self) -> None:
+        if self.num_timesteps < self.steps:
+            self._set(False)
+
+    def _on_step(self) -> bool:
+        if self.frozen and self.num_timesteps >= self.steps:
+            self._set(True)
+        return True

@@ -34,7 +34,10 @@ RUN_KEYS: dict[str, str] = {
     "eval_episodes": "episodes per periodic evaluation",
     "checkpoint_freq": "environment steps between checkpoints (0: only at the end)",
     "action_noise": "TD3/SAC: {type: normal|ornstein_uhlenbeck, sigma: float}",
-    "action": "what the network output means: absolute (default), increment or lqr_residual (agents.actions)",
+    "action": "what the network output means: absolute (default), increment, lqr_residual, "
+              "passive_residual or passive_mpc_residual (agents.actions)",
+    "critic_burn_in": "environment steps before the actor's weights start to learn (critic only until then)",
+    "residual_scale": "residual actions: the network output times this is added to the base (default 1)",
 }
 """Keys that configure the run rather than the algorithm."""
 
@@ -81,8 +84,10 @@ def validate(algo: str, section: Mapping[str, Any], origin: str = "<config>") ->
                          f"{cls.__name__} keys: {sorted(algo_keys)}")
     if "normalize" in section and not isinstance(section["normalize"], bool | Mapping):
         raise ValueError(f"{origin}: normalize must be true/false or a mapping")
-    if section.get("action") not in (None, "absolute", "increment", "lqr_residual"):
-        raise ValueError(f"{origin}: action must be absolute, increment or lqr_residual, "
+    from .actions import ACTION_MODES
+
+    if section.get("action") not in (None, *ACTION_MODES):
+        raise ValueError(f"{origin}: action must be one of {', '.join(ACTION_MODES)}, "
                          f"got {section['action']!r}")
     for key in ("n_timesteps", "n_envs"):
         value = section.get(key)

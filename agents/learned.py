@@ -43,15 +43,19 @@ class SB3Policy(Policy):
     action_mode:
         What the network output means (:mod:`.actions`): ``"absolute"`` env actions or
         ``"increment"`` s of the delivered actuator force, converted at each :meth:`act`.
+    residual_scale:
+        Residual modes: the network output times this is added to the base action.
     """
 
     def __init__(self, model: Any, obs_mean: np.ndarray | None = None, obs_var: np.ndarray | None = None,
                  clip_obs: float = 10.0, epsilon: float = 1e-8, env_kwargs: Mapping[str, Any] | None = None,
-                 name: str = "agent", env_id: str | None = None, action_mode: str | None = None) -> None:
+                 name: str = "agent", env_id: str | None = None, action_mode: str | None = None,
+                 residual_scale: float | None = None) -> None:
         from .actions import check_mode
 
         self.model = model
         self.action_mode = check_mode(action_mode)
+        self.residual_scale = residual_scale
         self._transform = None
         self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, dtype=np.float64)
         self.obs_var = None if obs_var is None else np.asarray(obs_var, dtype=np.float64)
@@ -78,7 +82,7 @@ class SB3Policy(Policy):
                              f"({self.env_kwargs})")
         from .actions import action_transform
 
-        self._transform = action_transform(self.action_mode, env)
+        self._transform = action_transform(self.action_mode, env, self.residual_scale)
 
     def act(self, obs: np.ndarray, info: Mapping[str, Any] | None = None) -> np.ndarray:
         action, _ = self.model.predict(self.normalize(obs), deterministic=True)
@@ -124,9 +128,16 @@ def load_agent(path: str | os.PathLike, name: str | None = None, checkpoint: str
         stats = None
     if stats is not None:
         mean, var, clip, eps = stats["mean"], stats["var"], stats["clip_obs"], stats["epsilon"]
-    return SB3Policy(model, mean, var, clip, eps, env_kwargs=cfg.get("env_kwargs", {}),
+    env_kwargs = cfg.get("env_kwargs", {})
+    if cfg.get("base_damper"):  # passive_residual: the agent's car has the optimised damper
+        from .actions import passive_base_kwargs
+        from .envtools import merge_kwargs
+
+        env_kwargs = merge_kwargs(env_kwargs, passive_base_kwargs(cfg["base_damper"]))
+    return SB3Policy(model, mean, var, clip, eps, env_kwargs=env_kwargs,
                      name=name or cfg.get("name") or run.name, env_id=cfg.get("env_id"),
-                     action_mode=(cfg.get("hyperparams") or {}).get("action"))
+                     action_mode=(cfg.get("hyperparams") or {}).get("action"),
+                     residual_scale=(cfg.get("hyperparams") or {}).get("residual_scale"))
 
 
 def normalize_stats(vec_normalize: Any) -> dict[str, Any] | None:

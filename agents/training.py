@@ -34,7 +34,15 @@ from typing import Any
 import numpy as np
 
 from ..envs.io import write_atomic, write_json_atomic, write_text_atomic
-from .actions import action_transform, check_mode, wrap_vec_env
+from .actions import (
+    PASSIVE_BASE_MODES,
+    action_transform,
+    check_mode,
+    passive_base,
+    passive_base_kwargs,
+    wrap_vec_env,
+    zero_residual,
+)
 from .envtools import merge_kwargs
 from .hyperparams import RUN_KEYS, algorithm_class, load_hyperparams, validate
 from .learned import CONFIG_FILE, MODEL_FILE, NORMALIZE_FILE, STATS_FILE, SB3Policy, normalize_stats
@@ -130,6 +138,10 @@ class Trainer:
         self.progress = progress
         self.total = int(self.hp.get("n_timesteps", 200_000))
         self.action_mode = check_mode(self.hp.get("action"))
+        self.base_damper: dict[str, Any] | None = None
+        """``passive_*residual``: the optimised damper the agent acts on (:func:`.actions.passive_base`)."""
+        self.agent_kwargs = self.env_kwargs
+        """The task keywords plus what the agent's own hardware changes (the base damper)."""
         self.model = None
         self.venv = None
         self.history: list[dict] = []
@@ -168,8 +180,10 @@ class Trainer:
         torch.set_num_threads(1)
         cls = algorithm_class(self.algo)
         n_envs = int(self.hp.get("n_envs", 1))
+        if self.action_mode in PASSIVE_BASE_MODES:
+            self._bind_base_damper(resume)
         venv = make_vec_env(self.env_id, n_envs, self.train_kwargs, self.seed)
-        venv = wrap_vec_env(venv, action_transform(self.action_mode, venv))
+        venv = wrap_vec_env(venv, action_transform(self.action_mode, venv, self.hp.get("residual_scale")))
         ckpt = self._latest_checkpoint() if resume else None
         stats = None
         if resume:
@@ -198,7 +212,20 @@ class Trainer:
             kw["action_noise"] = noise
         self.model = cls(self.hp.get("policy", "MlpPolicy"), self.venv, seed=self.seed, device="cpu",
                          verbose=0, **kw)
+        if self.action_mode in PASSIVE_BASE_MODES:
+            zero_residual(self.model)  # the untrained agent is its base (damper, MPC)
         self.model.set_logger(self._logger())
+
+    def _bind_base_damper(self, resume: bool) -> None:
+        """The optimised damper of ``passive_*residual``: the resumed run's own, or optimised now."""
+        cfg = self.run_dir / CONFIG_FILE
+        if resume and cfg.is_file() and json.loads(cfg.read_text()).get("base_damper"):
+            self.base_damper = json.loads(cfg.read_text())["base_damper"]
+        elif self.base_damper is None:
+            self.base_damper = passive_base(self.env_id, self.env_kwargs)
+        base = passive_base_kwargs(self.base_damper)
+        self.train_kwargs = merge_kwargs(self.train_kwargs, base)
+        self.agent_kwargs = merge_kwargs(self.env_kwargs, base)
 
     def _logger(self):
         from stable_baselines3.common.logger import Logger, make_output_format
@@ -241,11 +268,11 @@ class Trainer:
         """The current model as a policy with the current observation statistics."""
         vn = self.venv if hasattr(self.venv, "obs_rms") else None
         if vn is None:
-            return SB3Policy(self.model, env_kwargs=self.env_kwargs, env_id=self.env_id,
-                             action_mode=self.action_mode)
+            return SB3Policy(self.model, env_kwargs=self.agent_kwargs, env_id=self.env_id,
+                             action_mode=self.action_mode, residual_scale=self.hp.get("residual_scale"))
         return SB3Policy(self.model, vn.obs_rms.mean.copy(), vn.obs_rms.var.copy(), vn.clip_obs, vn.epsilon,
-                         env_kwargs=self.env_kwargs, env_id=self.env_id, name=self.run_dir.name,
-                         action_mode=self.action_mode)
+                         env_kwargs=self.agent_kwargs, env_id=self.env_id, name=self.run_dir.name,
+                         action_mode=self.action_mode, residual_scale=self.hp.get("residual_scale"))
 
     def save(self, model_name: str = MODEL_FILE, stats_name: str = NORMALIZE_FILE,
              json_name: str = STATS_FILE) -> None:
@@ -264,6 +291,8 @@ class Trainer:
         cfg = {"algo": self.algo, "env_id": self.env_id, "env_kwargs": self.env_kwargs, "seed": self.seed,
                "n_timesteps": self.total, "hyperparams": self.hp, "versions": _versions(),
                "name": self.run_dir.name}
+        if self.base_damper is not None:
+            cfg["base_damper"] = self.base_damper
         write_json_atomic(self.run_dir / CONFIG_FILE, cfg)
         history = self.run_dir / "command.txt"
         before = history.read_text() if self.resumed and history.is_file() else ""
@@ -291,13 +320,21 @@ class Trainer:
         """Train up to ``n_timesteps``; returns ``"finished"`` or ``"interrupted"`` (Ctrl-C, SIGTERM)."""
         from stable_baselines3.common.callbacks import CallbackList
 
-        from .callbacks import CheckpointCallback, EvalCallback, FreezeNormalization, ProgressCallback
+        from .callbacks import (
+            CheckpointCallback,
+            CriticBurnIn,
+            EvalCallback,
+            FreezeNormalization,
+            ProgressCallback,
+        )
 
         self.run_dir.mkdir(parents=True, exist_ok=True)
         self.write_config()
         callbacks = []
         if self.hp.get("normalize_until") is not None and hasattr(self.venv, "training"):
             callbacks.append(FreezeNormalization(int(self.hp["normalize_until"]), self.venv))
+        if self.hp.get("critic_burn_in"):
+            callbacks.append(CriticBurnIn(int(self.hp["critic_burn_in"])))
         evaluator = None
         freq = int(self.hp.get("eval_freq", 10_000))
         if freq > 0:

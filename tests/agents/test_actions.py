@@ -65,3 +65,91 @@ def test_lqr_residual_head_is_the_clipped_lqr_at_zero_output():
     np.testing.assert_allclose(head(np.zeros((3, 1)), obs), lqr.act(obs))
     shifted = head(np.full((3, 1), 0.25), obs)
     np.testing.assert_allclose(shifted, np.clip(lqr.act(obs) + 0.25, -1, 1), rtol=1e-6)
+
+
+def _limits_hp(**extra):
+    from suspension_gym.agents.training import resolve_config
+
+    hp = resolve_config("sac", ENV, key="QuarterCar-v0-limits", overrides={"n_timesteps": 200, "n_envs": 2})
+    # One-second episodes keep the damper's optimisation (~90 simulated episodes) fast.
+    hp["env_kwargs"] = {**hp["env_kwargs"], "episode_length": 1.0}
+    hp.update({"action": "passive_residual", "eval_freq": 0, "learning_starts": 100,
+               "buffer_size": 1000, "batch_size": 32, **extra})
+    return hp
+
+
+def test_passive_residual_at_zero_output_is_the_optimised_passive_damper(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from suspension_gym.agents.catalog import task_kwargs
+    from suspension_gym.agents.learned import load_agent
+    from suspension_gym.agents.rollout import rollout
+    from suspension_gym.agents.training import Trainer
+    from suspension_gym.agents.tuning import optimise_env_passive
+
+    hp = _limits_hp()
+    task = task_kwargs(hp["env_kwargs"])
+    opt, damper = optimise_env_passive(ENV, task, "reward")
+    trainer = Trainer("sac", hp, tmp_path / "run", progress=False)
+    trainer.setup()
+    assert trainer.base_damper["damping"] == {"damping": pytest.approx(opt.values["damping"], rel=1e-12)}
+    trainer.save()
+    trainer.write_config()
+    agent = load_agent(tmp_path / "run")
+    seeds = [8_000_000, 8_000_001]
+    ref = rollout(ENV, damper, seeds, task)
+    for policy in (trainer.policy(), agent):
+        got = rollout(ENV, policy, seeds, task)
+        np.testing.assert_array_equal(got.reward, ref.reward)
+        np.testing.assert_array_equal(got.metrics["a_w_rms"], ref.metrics["a_w_rms"])
+    # The same agent on the task's own (nominal) damper is a different car.
+    nominal = rollout(ENV, damper.__class__(0.0), seeds, task)
+    assert not np.allclose(nominal.reward, ref.reward)
+
+
+def test_zero_residual_zeroes_the_deterministic_action_only():
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import SAC, TD3
+
+    from suspension_gym.agents.actions import zero_residual
+    from suspension_gym.envs.gym.sb3 import SB3VecEnv
+
+    venv = SB3VecEnv(ENV, num_envs=2, step_info=False, **LIMITS)
+    obs = venv.reset()
+    for cls in (SAC, TD3):
+        model = cls("MlpPolicy", venv, seed=0, policy_kwargs={"net_arch": [8]}, device="cpu")
+        assert np.any(model.predict(obs, deterministic=True)[0] != 0)
+        zero_residual(model)
+        np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], 0.0)
+        if cls is TD3:
+            np.testing.assert_array_equal(model.actor_target(model.policy.obs_to_tensor(obs)[0])
+                                          .detach().numpy(), 0.0)
+        else:  # the stochastic policy still explores
+            assert np.any(model.predict(obs, deterministic=False)[0] != 0)
+
+
+def test_passive_mpc_residual_at_zero_output_is_the_mpc_on_the_optimised_damper(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("daqp")
+    from suspension_gym.agents.catalog import task_kwargs
+    from suspension_gym.agents.learned import load_agent
+    from suspension_gym.agents.mpc import MPCPolicy
+    from suspension_gym.agents.rollout import rollout
+    from suspension_gym.agents.training import Trainer
+
+    hp = _limits_hp(action="passive_mpc_residual")
+    task = task_kwargs(hp["env_kwargs"])
+    trainer = Trainer("sac", hp, tmp_path / "run", progress=False)
+    trainer.base_damper = {"vehicle": "carsim_class_a_quarter_car", "damping": {"damping": 1350.0},
+                           "reward": {"comfort_ref": 2.6, "road_holding_ref": 0.38}}
+    trainer.setup()
+    trainer.save()
+    trainer.write_config()
+    agent = load_agent(tmp_path / "run")
+    mpc = MPCPolicy()
+    mpc.env_kwargs = {**mpc.env_kwargs, **trainer.agent_kwargs}
+    seeds = [8_000_000]
+    ref = rollout(ENV, mpc, seeds, task)
+    got = rollout(ENV, agent, seeds, task)
+    np.testing.assert_array_equal(got.reward, ref.reward)
+    # The MPC on the task's own damper is another controller.
+    assert rollout(ENV, MPCPolicy(), seeds, task).reward[0] != ref.reward[0]

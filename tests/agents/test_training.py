@@ -162,3 +162,18 @@ def test_normalize_until_freezes_the_observation_statistics(tmp_path):
     # if the statistics kept updating.
     assert count == pytest.approx(202, abs=1e-3)
     assert trainer.venv.training is False
+
+
+@pytest.mark.parametrize("burn_in", [300, None])
+def test_critic_burn_in_keeps_the_actor_fixed_until_its_step(tmp_path, burn_in):
+    import torch
+
+    hp = _tiny(eval_freq=0, checkpoint_freq=0, n_timesteps=300, critic_burn_in=burn_in)
+    trainer = Trainer("sac", hp, tmp_path / "run", seed=3, command="test", progress=False)
+    trainer.setup()
+    actor = [p.detach().clone() for p in trainer.model.actor.parameters()]
+    critic = [p.detach().clone() for p in trainer.model.critic.parameters()]
+    trainer.learn()  # 200 gradient-step rounds after the 100-step warm-up
+    same = lambda a, b: all(torch.equal(x, y) for x, y in zip(a, b))  # noqa: E731
+    assert not same(critic, trainer.model.critic.parameters())
+    assert same(actor, trainer.model.actor.parameters()) == (burn_in is not None)
