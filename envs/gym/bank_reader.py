@@ -330,6 +330,8 @@ class BankReader:
 
     def _add_obstacles(self, dest: np.ndarray, cols, tick) -> None:
         """Add the patches of the vehicles whose windows reach their obstacle at ``tick``."""
+        if self.n == 1 and not self.on[0] <= tick <= self.off[0]:  # a single env: no arrays
+            return
         vehicles = np.arange(self.n)[cols]
         t = np.asarray(tick, dtype=np.int64)
         hit = np.flatnonzero((t >= self.on[vehicles]) & (t <= self.off[vehicles]))

@@ -30,11 +30,14 @@ class _BufferViews:
         self.vin, self.vout, self.act = vec
         self.out = buf[plant.front:]
         self.windows = []
+        self.window = buf[:plant.nw]
+        """Where a road bank's reader writes the step's samples (it has no stored windows)."""
         row = 0
-        for windows in core.ring._single:  # (slots, w) per channel
+        for windows in getattr(core.ring, "_single", None) or ():  # (slots, w) per channel
             w = windows.shape[1]
             self.windows.append((buf[row:row + w, 0], windows))
             row += w
+        self.banked = getattr(core.ring, "_single", None) is None
         self.cost_quad = self.out[core._cost_quad]
         self.rec = self.out[lay.rec]
 
@@ -56,7 +59,7 @@ class SingleStep:
         self._float_rows = np.r_[np.arange(lay.limits.start, lay.limits.stop), lay.rec_rows].astype(np.intp)
         # Fixed for the core's life: looked up once.
         self._records, self._n_rec_rows = core.records.data, core.records.rows
-        self._slots, self._n_travel = core.ring.slots, core._n_travel
+        self._slots, self._n_travel = getattr(core.ring, "slots", 1), core._n_travel
         self._w_quad, self._low, self._high = core._term_w_quad, core._low_1d, core._high_1d
         self._sq = np.empty(self._views[0].cost_quad.shape)
         self._quad = np.empty((self._w_quad.shape[0], 1))
@@ -65,7 +68,6 @@ class SingleStep:
     def applies(core) -> bool:
         """Whether ``core`` runs the common path this class implements."""
         return (core.n == 1 and type(core.plant) is LinearPlant and core.plant._vec is not None
-                and getattr(core.ring, "_single", None) is not None
                 and not core.semi and core._plain_obs and core.hist is None
                 and core._prev_hist is None
                 # The info's signals are read before the travel ramps are clamped.
@@ -86,9 +88,12 @@ class SingleStep:
         if not (math.isfinite(sum(vals)) and min(vals) >= -1.0 and max(vals) <= 1.0):
             return None
         t = core.tick
-        slot = t % self._slots
-        for dest, windows in v.windows:
-            dest[:] = windows[slot]
+        if v.banked:
+            core.ring.read(t, v.window)
+        else:
+            slot = t % self._slots
+            for dest, windows in v.windows:
+                dest[:] = windows[slot]
         nxt = self._views[1 - cur]
         plant.M.dot(v.vin, out=nxt.vout)
         plant._cur = 1 - cur

@@ -14,6 +14,7 @@ QC, HC = "suspension_gym/QuarterCar-v0", "suspension_gym/HalfCar-v0"
 @pytest.mark.parametrize(("env_id", "kw"), [
     (HC, {}),  # two comfort signals, two corners
     (QC, {"domain_randomization": {"sprung_mass": (150.0, 400.0)}}),  # own static loads
+    ("suspension_gym/HalfCar-v2", {"road_bank": {"length": 400.0}}),  # bank roads, contact physics
 ])
 def test_running_sums_equal_the_records_metrics_at_scattered_ends(env_id, kw):
     n = 12

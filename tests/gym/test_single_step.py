@@ -39,11 +39,14 @@ def _same(a, b, where: str) -> None:
         assert a == b, f"{where}: {a!r} != {b!r}"
 
 
-@pytest.mark.parametrize("env_id", ["suspension_gym/QuarterCar-v0", "suspension_gym/HalfCar-v0"])
-def test_single_step_is_bit_identical_to_the_batch_step(env_id):
+@pytest.mark.parametrize("env_id, kwargs", [
+    ("suspension_gym/QuarterCar-v0", {}), ("suspension_gym/HalfCar-v0", {}),
+    # roads read from the bank (chunk copies, obstacle patches)
+    ("suspension_gym/HalfCar-v0", {"road_bank": {"length": 400.0}, "road": {"obstacle_probability": 1.0}})])
+def test_single_step_is_bit_identical_to_the_batch_step(env_id, kwargs):
     """Random actions (some clipped), held ones driving into the travel limits (penalties,
     terminations), time limits, resets: every returned value equal, not just close."""
-    fast, general = _pair(env_id, termination={"travel_limit": 0.02})
+    fast, general = _pair(env_id, termination={"travel_limit": 0.02}, **kwargs)
     assert fast.unwrapped._fast is not None
     rng = np.random.default_rng(0)
     na = fast.action_space.shape[0]
