@@ -3,9 +3,10 @@
 Every :data:`~.bank_reader.CHUNK` steps the reader copies, per vehicle, the bank points its
 next steps read into a row per stream, and for a wheel between grid points (the half car's
 rear wheel) interpolates them there, ``z0 (1 - t) + z1 t``. In numpy that is a pass per
-stream over every vehicle's row, and the interpolation three more over a temporary (some
-9 ms a chunk for the half car's three streams); compiled with numba it is one pass per
-vehicle, whose streams read the same few cache lines of the bank. Same points and the same
+stream over every vehicle's row, and the interpolation three more over a temporary (the
+half car's read took 0.48-0.52 ms a step with the numpy copy, 0.20-0.36 ms compiled, 4096
+vehicles, load ~3); compiled with numba it is one pass per vehicle, whose streams read the
+same few cache lines of the bank. Same points and the same
 operations in the same order, so equal to the numpy copy bit for bit (tested). Without numba
 installed (``pip install suspension-gym[fast]``) the numpy copy runs.
 """

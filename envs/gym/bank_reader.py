@@ -28,7 +28,7 @@ from .episode_roads import GRID, EpisodeDraw, EpisodeRoads
 from .road_bank import BankSet, RoadBankConfig, bank_speeds
 
 _NEVER = np.iinfo(np.int64).max // 4
-CHUNK = 32
+CHUNK = 16
 """Steps of bank points copied into the row buffers at a time."""
 _BLOCK = 512
 """Vehicles per copy (bounds the temporary of a fancy-indexed copy)."""
@@ -125,6 +125,10 @@ class BankReader:
         self._patch_len = math.ceil(longest / (GRID * cfg.speed[0] * roads.h)) + 6
         self.patch = np.zeros((n, self._patch_len + 2))
         self.g0 = np.zeros(n, dtype=np.int64)
+        self.g1 = np.zeros(n, dtype=np.int64)
+        self._shape = np.zeros((n, 4))
+        """Per vehicle: height, length, start [m] of its obstacle and the grid step [m]."""
+        self._ready = np.ones(n, dtype=bool)
         self.on = np.full(n, _NEVER, dtype=np.int64)
         self.off = np.full(n, -1, dtype=np.int64)
         self._obstacles = 0
@@ -194,38 +198,27 @@ class BankReader:
         return r0
 
     def _place(self, placed: list[tuple[int, EpisodeDraw]], tick0: int) -> None:
-        """The obstacles of vehicles ``placed`` (vehicle, draw) on their grid points, and the
-        ticks their windows reach them.
-
-        The random obstacles are raised cosines (a pothole is one of negative height),
-        evaluated as :class:`~suspension_gym.envs.roads.CosineBump` does, bit for bit, on the
-        grid points from ``floor(start / dx) - 1`` (as :func:`.episode_roads._add_on_grid`)."""
+        """The obstacles of vehicles ``placed`` (vehicle, draw): their grid points and the
+        ticks their windows reach them (the patch itself is made when one first does: most
+        episodes of an early policy end before their obstacle)."""
         lead, h = self.roads.lead, self.roads.h
-        rows, height, length, a, dx, g0, g1 = [], [], [], [], [], [], []
+        rows, params, g0, g1 = [], [], [], []
         for i, d in placed:
-            kind, params = d.obstacle
-            p = dict(params)
+            kind, values = d.obstacle
+            p = dict(values)
             step = GRID * d.speed * h
             first = p["position"] + lead * step  # the episode grid starts at x0 = 0
             rows.append(i)
-            height.append(p["height"] if kind == "cosine_bump" else -float(p["depth"]))
-            length.append(p["length"])
-            a.append(first)
-            dx.append(step)
+            params.append((p["height"] if kind == "cosine_bump" else -float(p["depth"]), p["length"],
+                           first, step))
             g0.append(max(math.floor(first / step) - 1, 0))
             g1.append(min(math.ceil((first + p["length"]) / step) + 2, self.roads.n_pts))
-        if max(b - a_ for a_, b in zip(g0, g1)) > self._patch_len:
+        if max(b - a for a, b in zip(g0, g1)) > self._patch_len:
             raise AssertionError("obstacle longer than its patch")
         rows, g0, g1 = np.array(rows), np.array(g0), np.array(g1)
-        height, length, a, dx = (np.array(v)[:, None] for v in (height, length, a, dx))
-        g = g0[:, None] + np.arange(self._patch_len)
-        x = 0.0 + dx * g
-        z = 0.5 * height * (1.0 - np.cos(2.0 * np.pi * np.clip(x - a, 0.0, length) / length))
-        z[(x < a) | (x >= a + length) | (g >= g1[:, None])] = 0.0
-        self.patch[rows, 0] = 0.0
-        self.patch[rows, 1:1 + self._patch_len] = z
-        self.patch[rows, -1] = 0.0
-        self.g0[rows] = g0
+        self._shape[rows] = params
+        self.g0[rows], self.g1[rows] = g0, g1
+        self._ready[rows] = False
         # Grid points a step's windows read: k w0 + [lo, hi]; reached while they meet [g0, g1).
         lo, hi = lead, lead + self.w0 + 1
         for _, whole, frac in self.channels:
@@ -235,6 +228,20 @@ class BankReader:
         w0 = self.w0
         self.on[rows] = tick0 + np.maximum((g0 - hi) // w0 - 1, 0)
         self.off[rows] = tick0 + (g1 - lo) // w0 + 1
+
+    def _patches(self, rows: np.ndarray) -> None:
+        """The patches of vehicles ``rows``: their raised cosines (a pothole is one of negative
+        height) on grid points ``g0, g0 + 1, ...`` below ``g1``, evaluated as
+        :class:`~suspension_gym.envs.roads.CosineBump` does, bit for bit."""
+        height, length, a, dx = (self._shape[rows, k, None] for k in range(4))
+        g = self.g0[rows, None] + np.arange(self._patch_len)
+        x = 0.0 + dx * g
+        z = 0.5 * height * (1.0 - np.cos(2.0 * np.pi * np.clip(x - a, 0.0, length) / length))
+        z[(x < a) | (x >= a + length) | (g >= self.g1[rows, None])] = 0.0
+        self.patch[rows, 0] = 0.0
+        self.patch[rows, 1:1 + self._patch_len] = z
+        self.patch[rows, -1] = 0.0
+        self._ready[rows] = True
 
     # --- step ----------------------------------------------------------------------------
     def column(self, tick: int, channel: int = 0) -> int:
@@ -338,6 +345,9 @@ class BankReader:
         if not hit.size:
             return
         i = vehicles[hit]
+        todo = i[~self._ready[i]]
+        if todo.size:
+            self._patches(todo)
         k = np.minimum((t if t.ndim == 0 else t[hit]) - self.t0[i], self.T) * self.w0
         local = k - self.g0[i] + 1  # patch column of episode grid point 0 of this step
         rows = i[None, :]
@@ -363,6 +373,8 @@ class BankReader:
         g = self.roads.lead + (rel * q) // GRID
         z = self.bank.flat[int(self.base[i]) + g]
         if self.on[i] != _NEVER:
+            if not self._ready[i]:
+                self._patches(np.array([i]))
             z = z + self.patch[i, np.clip(g - self.g0[i] + 1, 0, self._patch_len + 1)]
         return z
 

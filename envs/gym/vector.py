@@ -172,8 +172,8 @@ class SuspensionVectorEnv(CoreDescription, VectorEnv):
         terms[n_terms:] = (pen["liftoff"], pen["termination"]) if pen else 0.0
         signals = out[list(lay.rec_rows)]
         clipped = np.array(res.clipped)
-        if partial:  # as SyncVectorEnv: 0 where absent
-            absent = ~mask
+        if partial:  # as SyncVectorEnv: 0 where absent (a few vehicles: by index, not by mask)
+            absent = np.flatnonzero(~mask)
             terms[:, absent] = 0.0
             signals[:, absent] = 0.0
             clipped[absent] = 0
