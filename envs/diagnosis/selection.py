@@ -15,8 +15,9 @@ penalty per fitted parameter, and at least 1 % of ``J``.
 4. **Pairs:** if a gap above noise remains, greedy search may have been misled by a first
    step that mimics two effects at once (a tyre-stiffness error looks like heavier sprung and
    unsprung masses). Every pair of candidates with linear dynamics is then fitted jointly,
-   which is cheap (exact replays), and the best pair replaces the selection if it explains the
-   holdout better at no more parameters; forward and backward steps then resume from it.
+   which is cheap (exact replays); forward and backward steps resume from the best pair, and
+   the result replaces the greedy selection if it explains the holdout better (each parameter
+   penalised).
 
 Stops once ``J <= (1 + gap_margin) Jn``: what is left is noise.
 """
@@ -179,10 +180,18 @@ def select(att: Attributor, candidates: list[Candidate], j_nominal: float, noise
     j_cur = j_nominal if current is None else current.j_holdout
     if rules.gap_left(j_cur, j_noise) and rules.max_effects >= 2:
         pair = _best_pair(att, singles, j_nominal, j_noise, steps)
-        if pair is not None and (current is None
-                                 or _penalised(pair, att, j_noise) < _penalised(current, att, j_noise)):
-            current = _forward(att, singles, pair, j_nominal, j_noise, steps)
-            current = _backward(att, singles, current, j_noise, steps)
+        # The pair competes after its own forward and backward steps: the greedy selection may
+        # hold a third term (a measurement-chain reading) the pair has not had the chance to take.
+        alt = None
+        if pair is not None:
+            alt = _forward(att, singles, pair, j_nominal, j_noise, steps)
+            alt = _backward(att, singles, alt, j_noise, steps)
+        if alt is not None and (current is None
+                                or _penalised(alt, att, j_noise) < _penalised(current, att, j_noise)):
+            current = alt
+            steps.append({"step": "pair", "candidate": None, "explanation": list(current.names),
+                          "holdout_J": current.j_holdout, "improvement": None, "required": None,
+                          "accepted": True})
         else:
             kept = list(current.names) if current else []
             steps.append({"step": "pair", "candidate": None, "explanation": kept, "holdout_J": j_cur,

@@ -1,0 +1,83 @@
+"""The stepwise selection's logic on a scripted attributor (holdout J per explanation, no physics).
+
+The numbers are those of a digressive-damper case: the knee alone is the best first term; on
+top of the knee held fixed, Coulomb friction patches the missing low-speed damping better than
+the damping error can (it needs the knee to move), so greedy search takes knee + friction and
+then the measurement-chain reading; the jointly fitted pair knee + damping is better than
+knee + friction, and with the chain reading added it is the best explanation of all.
+"""
+
+from types import SimpleNamespace
+
+from suspension_gym.envs.diagnosis.attribution import Scored, SelectionRules
+from suspension_gym.envs.diagnosis.candidates import Candidate, ParamSpec
+from suspension_gym.envs.diagnosis.gap import gap_dict
+from suspension_gym.envs.diagnosis.selection import select
+
+NOISE = 0.0259
+J_NOMINAL = 0.066
+JOINT = {  # jointly fitted explanation -> holdout J
+    ("knee",): 0.0106, ("friction",): 0.020, ("damping",): 0.030, ("chain",): 0.050,
+    ("friction", "knee"): 0.003995, ("damping", "knee"): 0.003075, ("chain", "knee"): 0.0085,
+    ("damping", "friction"): 0.012, ("chain", "friction"): 0.019, ("chain", "damping"): 0.029,
+    ("chain", "friction", "knee"): 0.00185, ("chain", "damping", "knee"): 0.00090,
+    ("damping", "friction", "knee"): 0.0030,
+}
+FIXED = {  # added on top of the earlier terms held at their values
+    ("friction", "knee"): 0.0040, ("damping", "knee"): 0.0090, ("chain", "knee"): 0.0085,
+}
+SCREEN = {"friction": 0.008, "damping": 0.003, "chain": 0.0028}
+
+
+def _cand(name, n=1):
+    return Candidate(name, "effect", tuple(ParamSpec(f"p{i}", 0.1, 10.0, (1.0,)) for i in range(n)))
+
+
+class ScriptedAttributor:
+    def __init__(self):
+        self.rules = SelectionRules()
+        self.nominal = None
+        self.pool = None
+
+    def _scored(self, terms, j):
+        return Scored(list(terms), j, j, gap_dict({"x": j ** 0.5}), gap_dict({"x": j ** 0.5}),
+                      gap_dict({"x": max(NOISE, 0.9 * j ** 0.5)}))
+
+    def fit(self, terms, grid_for=None, free=None, max_nfev=None, retries=1):
+        key = tuple(sorted(t.name for t in terms))
+        table = FIXED if free is not None and len(terms) > 1 else JOINT
+        return self._scored(terms, table.get(key, JOINT.get(key, J_NOMINAL)))
+
+    def fit_many(self, jobs, labels):
+        return [self.fit(terms, **kw) for terms, kw in jobs]
+
+    def screen(self, current, pool, by_name):
+        return {n: SCREEN.get(n, 0.0) for n in pool}
+
+    def compose(self, terms):
+        linear = all(t.name in ("damping", "chain") for t in terms)
+        return SimpleNamespace(vehicle=SimpleNamespace(build=lambda: SimpleNamespace(is_linear=linear)))
+
+    def tick(self, label):
+        pass
+
+
+def test_the_best_pair_resumes_forward_and_replaces_a_worse_greedy_selection():
+    cands = [_cand("knee", 2), _cand("friction"), _cand("damping"), _cand("chain", 0)]
+    noise = gap_dict({"x": NOISE})
+    _, selected, steps, _ = select(ScriptedAttributor(), cands, J_NOMINAL, noise)
+    greedy = [s["explanation"] for s in steps if s["step"] == "add" and s["accepted"]]
+    assert greedy[:2] == [["knee"], ["knee", "friction"]]  # what greedy search alone ends with
+    assert set(selected.names) == {"knee", "damping", "chain"}
+    assert selected.j_holdout == JOINT[("chain", "damping", "knee")]
+
+
+def test_a_forward_step_refits_the_two_best_additions_jointly():
+    # Held fixed on top of the knee, the damping error loses to friction; jointly it wins.
+    att = ScriptedAttributor()
+    att.rules = SelectionRules(max_effects=2)
+    _, selected, steps, _ = select(att, [_cand("knee", 2), _cand("friction"), _cand("damping")],
+                                   J_NOMINAL, gap_dict({"x": NOISE}))
+    second = next(s for s in steps if s["step"] == "add" and len(s["explanation"]) == 2)
+    assert set(second["explanation"]) == {"knee", "damping"} and second["accepted"]
+    assert set(selected.names) == {"knee", "damping"}
