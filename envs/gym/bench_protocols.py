@@ -49,7 +49,7 @@ _GOALS = {  # throughput targets: ratios to CartPole-v1's vector env under the s
 TARGETS = {protocol: {f"suspension_gym/{name}{version}": goal for name, goal in goals.items()
                       for version in ("-v0", "-v0" + BANK, "-v2")}
            for protocol, goals in _GOALS.items()}
-"""The issue's targets (set for the -v0 ids), shown for their bank variants and -v2 too."""
+"""The throughput targets (set for the -v0 ids), shown for their bank variants and -v2 too."""
 
 
 def env_args(spec: str) -> tuple[str, dict[str, Any]]:
