@@ -114,6 +114,7 @@ class BankReader:
         self._bufs = np.zeros((ns, n, CHUNK * self.w0 + max(st["p"] for st in self.streams) + 1))
         for k, st in enumerate(self.streams):
             st["k"] = k  # an index, not views: a pickle would copy views apart from the arrays
+        self._plan = [(st["rows"], st["k"], st["p"]) for st in self.streams]
         self._tau0 = None
         self._g = np.empty(n, dtype=np.int64)
         self._idx = np.empty((max(c[0] for c in self.channels), n), dtype=np.int64)
@@ -257,8 +258,14 @@ class BankReader:
             self._tau0 = tau0 = tick
             self._copy(slice(None), tick)
         k = (tick - tau0) * self.w0
-        for st in self.streams:
-            dest[st["rows"]] = self._bufs[st["k"], :, k:k + st["p"]].T
+        bufs = self._bufs
+        if self.n == 1:  # a single env: 1-D copies
+            column = dest[:, 0]
+            for rows, s, p in self._plan:
+                column[rows] = bufs[s, 0, k:k + p]
+        else:
+            for rows, s, p in self._plan:
+                dest[rows] = bufs[s, :, k:k + p].T
         if self._obstacles:
             self._add_obstacles(dest, slice(None), tick)
 
@@ -339,12 +346,16 @@ class BankReader:
         """Add the patches of the vehicles whose windows reach their obstacle at ``tick``."""
         if self.n == 1 and not self.on[0] <= tick <= self.off[0]:  # a single env: no arrays
             return
-        vehicles = np.arange(self.n)[cols]
         t = np.asarray(tick, dtype=np.int64)
-        hit = np.flatnonzero((t >= self.on[vehicles]) & (t <= self.off[vehicles]))
+        if isinstance(cols, slice):  # every vehicle: no index arrays
+            hit = np.flatnonzero(np.less_equal(self.on, t) & np.greater_equal(self.off, t))
+            i = hit
+        else:
+            vehicles = np.asarray(cols)
+            hit = np.flatnonzero((t >= self.on[vehicles]) & (t <= self.off[vehicles]))
+            i = vehicles[hit]
         if not hit.size:
             return
-        i = vehicles[hit]
         todo = i[~self._ready[i]]
         if todo.size:
             self._patches(todo)
