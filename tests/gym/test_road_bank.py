@@ -221,3 +221,20 @@ def test_evaluation_rollouts_drive_the_held_out_bank(monkeypatch):
     rollout("suspension_gym/QuarterCar-v1", passive_policy(), [0], {"episode_length": 0.2})
     assert made[-1] is None  # no bank, nothing changed
     assert envtools.held_out_roads("suspension_gym/QuarterCar-v0", {"dt": 0.01}) == {"dt": 0.01}
+
+
+def test_rendered_road_is_the_episode_road():
+    """The side view draws the bank road (and its obstacle) the episode drives."""
+    env = gym.make(HC2, road_bank=SMALL, road={"obstacle_probability": 1.0}, render_mode="rgb_array")
+    env.reset(seed=3)
+    for _ in range(5):
+        env.step(np.zeros(2, np.float32))
+    frame = env.render()
+    assert frame.shape == (320, 480, 3)
+    core = env.unwrapped.core
+    ring, ep = core.ring, env.unwrapped.episode_road()
+    q, S = ring.rates[0], core.asm.sim.substeps
+    j = int(core.first_tick[0]) * S // q + np.arange(0, 4000, 7)
+    g = core.roads.lead + (j - int(core.first_tick[0]) * S // q) * q // GRID
+    dx = GRID * ep.speed * core.asm.sim.h
+    np.testing.assert_allclose(ring.front(0, j), ep.road.elevation(g * dx), rtol=0, atol=1e-12)
