@@ -8,8 +8,8 @@ penalty per fitted parameter, and at least 1 % of ``J``.
 1. **Alone:** every candidate is fitted on the fit logs and scored on the holdout logs.
 2. **Forward:** the first term is the best solo candidate; later ones are ranked by a score
    test on the current fit residual (a dominant first effect distorts the other solo fits),
-   the best few fitted on top of the current terms, the best two of those refitted jointly
-   and the better joint fit taken.
+   the best few fitted on top of the current terms (a parameter error jointly with them), the
+   best two of those refitted jointly and the better joint fit taken.
 3. **Backward:** a term whose removal (the rest refitted) the test does not reject is dropped,
    so an early partial explanation is not kept once the true ones are in.
 4. **Pairs:** if a gap above noise remains, greedy search may have been misled by a first
@@ -53,8 +53,13 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
             top = max(scores.values(), default=0.0)
             ranked = [n for n in sorted(scores, key=lambda n: -scores[n])
                       if scores[n] > rules.screen_fraction * top][:rules.top_k]
+            # A parameter error moves the operating point of every term fitted so far (a damping
+            # change under a damper knee): it is tried with them free, an effect on top of them.
+            def free(n: str) -> set[str] | None:
+                return None if by_name[n].terms[0].candidate.kind == "parameter" else {n}
+
             jobs = [([*current.terms, Term(by_name[n].terms[0].candidate, dict(by_name[n].terms[0].values))],
-                     {"grid_for": n, "free": {n}, "max_nfev": rules.joint_nfev}) for n in ranked]
+                     {"grid_for": n, "free": free(n), "max_nfev": rules.joint_nfev}) for n in ranked]
             trials = att.fit_many(jobs, [f"{'+'.join(chosen)}+{n}" for n in ranked])
         if not trials:
             break

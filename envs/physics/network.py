@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import rhs_kernel
 from .effects import Effects
 from .params import GRAVITY
 from .statespace import StateSpace
@@ -309,9 +310,30 @@ class VehicleModel:
 
     def rhs(self, x: np.ndarray, r: np.ndarray, r_dot: np.ndarray, u: np.ndarray | None = None,
             linear: bool = False) -> np.ndarray:
-        """State derivative, batched: x (N, n_states), r and r_dot (N, n_road), u (N, n_act)."""
+        """State derivative, batched: x (N, n_states), r and r_dot (N, n_road), u (N, n_act).
+
+        With numba installed the nonlinear laws run compiled (:mod:`.rhs_kernel`, the same
+        numbers to rounding); the linear path (``linear=True``) and outputs stay in numpy."""
         u = self._u(x, u)
+        if not linear and rhs_kernel.AVAILABLE:
+            arrays = [np.asarray(a, dtype=float) for a in (x, r, r_dot, u)]
+            return rhs_kernel.rhs(*arrays, *self._kernel_args, np.empty((x.shape[0], self.n_states)))
         return self._evaluate(x, r, r_dot, u, linear)[0]
+
+    @property
+    def _kernel_args(self) -> tuple:
+        """The model's matrices and effect parameters in :func:`.rhs_kernel.rhs` order (cached)."""
+        cached = self.__dict__.get("_kernel_cache")
+        if cached is None:
+            delta0 = self.__dict__.get("_delta0")
+            delta0 = np.zeros(self._tires.size) if delta0 is None else np.asarray(delta0, dtype=float)
+            c = np.ascontiguousarray
+            cached = (c(self.G), c(self.H), c(self.k), c(self.c), c(self.Gz), c(self.zk0), c(self.zk1),
+                      c(self.zc1), c(self._Ga, dtype=float), c(self._minv), self._struts.astype(np.int64),
+                      self._tires.astype(np.int64), c(self._static_load), delta0,
+                      rhs_kernel.effect_vector(self))
+            object.__setattr__(self, "_kernel_cache", cached)
+        return cached
 
     def outputs(self, x: np.ndarray, r: np.ndarray, r_dot: np.ndarray,
                 u: np.ndarray | None = None, linear: bool = False) -> np.ndarray:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..physics import rhs_kernel
 from ..physics.network import VehicleModel
 from ..physics.statespace import StateSpace
 from .discretize import lift
@@ -284,6 +285,10 @@ class Simulator:
 
     def _rk4(self, x, road, seq):
         h = self.h
+        if rhs_kernel.AVAILABLE and not self._filters:
+            f = np.asarray
+            return rhs_kernel.rk4(f(x, dtype=float), f(road, dtype=float), f(seq, dtype=float), float(h),
+                                  *self.model._kernel_args)
         for j in range(self.substeps):
             r0, r1 = road[:, j], road[:, j + 1]
             rd = (r1 - r0) / h

@@ -9,7 +9,7 @@ knee + friction, and with the chain reading added it is the best explanation of 
 
 from types import SimpleNamespace
 
-from suspension_gym.envs.diagnosis.attribution import Scored, SelectionRules
+from suspension_gym.envs.diagnosis.attribution import Scored, SelectionRules, Term
 from suspension_gym.envs.diagnosis.candidates import Candidate, ParamSpec
 from suspension_gym.envs.diagnosis.gap import gap_dict
 from suspension_gym.envs.diagnosis.selection import select
@@ -81,3 +81,34 @@ def test_a_forward_step_refits_the_two_best_additions_jointly():
     second = next(s for s in steps if s["step"] == "add" and len(s["explanation"]) == 2)
     assert set(second["explanation"]) == {"knee", "damping"} and second["accepted"]
     assert set(selected.names) == {"knee", "damping"}
+
+
+def test_a_parameter_error_is_tried_with_the_earlier_terms_free():
+    seen = []
+
+    class Recording(ScriptedAttributor):
+        def __init__(self):
+            super().__init__()
+            self.nominal = SimpleNamespace(params=SimpleNamespace(damping=1.0))
+
+        def fit(self, terms, grid_for=None, free=None, max_nfev=None, retries=1):
+            seen.append((tuple(t.name for t in terms), free))
+            scored = super().fit(terms, grid_for, free, max_nfev, retries)
+            # A parameter error fitted 40 % above nominal (a relevant change).
+            moved = [Term(t.candidate, {"damping": 1.4} if t.candidate.kind == "parameter" else t.values)
+                     for t in scored.terms]
+            return Scored(moved, scored.j_fit, scored.j_holdout, scored.gap_holdout, scored.gap_fit,
+                          scored.noise)
+
+    spec = ParamSpec("damping", 0.2, 5.0, (1.0,))
+    damping = Candidate("damping", "parameter", (spec,), fields=("damping",))
+    att = Recording()
+    att.rules = SelectionRules(max_effects=2)
+    _, _, steps, _ = select(att, [_cand("knee", 2), _cand("friction"), damping], J_NOMINAL,
+                                   gap_dict({"x": NOISE}))
+    tried = {}
+    for names, free in seen:  # the first fit of each pair is its forward trial
+        tried.setdefault(names, free)
+    assert tried[("knee", "damping")] is None and tried[("knee", "friction")] == {"friction"}
+    second = next(s for s in steps if s["step"] == "add" and len(s["explanation"]) == 2)
+    assert set(second["explanation"]) == {"knee", "damping"}

@@ -1,0 +1,180 @@
+"""Compiled right-hand side of a :class:`~.network.VehicleModel` with its nonlinear effects.
+
+Fixed-step RK4 of a nonlinear model (the diagnosis's replays, envs with end stops or friction)
+calls :meth:`~.network.VehicleModel.rhs` on small batches some 10^4 times per simulated
+minute; in numpy each call is ~25 array operations of ~2-4 us, about 0.1 ms whatever the batch.
+With numba the same laws, vehicle by vehicle, cost a few microseconds. The kernel is a second
+*evaluation* of the laws written in :meth:`~.network.VehicleModel._element_forces` and
+``_evaluate`` (same operations, same order), not a second model: it reads the model's own
+matrices, and a test holds it to the numpy path to rounding for every effect on every model
+(``tests/physics/test_rhs_kernel.py``). Without numba (``pip install suspension-gym[fast]``)
+the numpy path runs and gives the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:
+    from numba import njit
+except ImportError:  # the numpy path runs instead
+    njit = None
+
+AVAILABLE = njit is not None
+"""Whether numba is installed, so that :func:`rhs` is compiled."""
+
+# Layout of the effect-parameter vector ``fx`` (flags are 0/1).
+ASYM, C_REB, C_COMP, KNEE, VK, RATIO, FRIC, F_C, V_S, STOP, CLR, K_S, R_CLR, K_R, LIFT, CONTACT, K_C, EXPO, \
+    C_C, RATE, MAX_RATE, TAU = range(22)
+N_FX = 22
+
+
+def effect_vector(model) -> np.ndarray:
+    """The effect parameters of ``model`` in the kernel's layout (see the constants above)."""
+    fx = model.effects
+    v = np.zeros(N_FX)
+    if fx.damper_asymmetry is not None:
+        da = fx.damper_asymmetry
+        v[[ASYM, C_REB, C_COMP]] = 1.0, da.rebound_damping, da.compression_damping
+    if fx.damper_knee is not None:
+        v[[KNEE, VK, RATIO]] = 1.0, fx.damper_knee.knee_velocity, fx.damper_knee.high_speed_ratio
+    if fx.coulomb_friction is not None:
+        v[[FRIC, F_C, V_S]] = 1.0, fx.coulomb_friction.friction_force, fx.coulomb_friction.smoothing_velocity
+    if fx.bump_stop is not None:
+        bs = fx.bump_stop
+        v[[STOP, CLR, K_S, R_CLR, K_R]] = (1.0, bs.clearance, bs.stiffness, bs.rebound_clearance,
+                                           bs.rebound_stiffness)
+    if fx.tire_contact is not None:
+        tc = fx.tire_contact
+        v[[CONTACT, K_C, EXPO, C_C]] = 1.0, tc.stiffness, tc.exponent, tc.damping
+    elif fx.tire_liftoff is not None:
+        v[LIFT] = 1.0
+    if model._has_lag:
+        v[TAU] = fx.actuator_lag.time_constant
+        lim = fx.actuator_limits
+        if lim is not None and np.isfinite(lim.max_rate):
+            v[[RATE, MAX_RATE]] = 1.0, lim.max_rate
+    return v
+
+
+def _rhs(x, r, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx, out):
+    n_b, n = x.shape[0], G.shape[1]
+    ne, nz, na = G.shape[0], Gz.shape[0], Ga.shape[0]
+    nr = H.shape[1]
+    lag = fx[TAU] > 0.0
+    d = np.empty(ne)
+    dd = np.empty(ne)
+    f = np.empty(ne)
+    gen = np.empty(n)
+    for b in range(n_b):
+        for e in range(ne):
+            a0 = 0.0
+            a1 = 0.0
+            for j in range(n):
+                a0 += G[e, j] * x[b, j]
+                a1 += G[e, j] * x[b, n + j]
+            b0 = 0.0
+            b1 = 0.0
+            for i in range(nr):
+                b0 += H[e, i] * r[b, i]
+                b1 += H[e, i] * rd[b, i]
+            d[e] = a0 + b0
+            dd[e] = a1 + b1
+            f[e] = d[e] * k[e]
+            f[e] += dd[e] * c[e]
+        for s in struts:
+            ds, dds = d[s], dd[s]
+            coef = c[s]
+            if fx[ASYM] > 0.0:
+                coef = fx[C_REB] if dds > 0 else fx[C_COMP]
+                f[s] = ds * k[s] + coef * dds
+            if fx[KNEE] > 0.0:
+                excess = max(abs(dds) - fx[VK], 0.0)
+                f[s] -= (1.0 - fx[RATIO]) * coef * math.copysign(excess, dds)
+            if fx[FRIC] > 0.0:
+                f[s] += fx[F_C] * math.tanh(dds / fx[V_S])
+            if fx[STOP] > 0.0:
+                f[s] += fx[K_S] * min(ds + fx[CLR], 0.0) + fx[K_R] * max(ds - fx[R_CLR], 0.0)
+        for m in range(tires.shape[0]):
+            t = tires[m]
+            w = load[t]
+            if fx[CONTACT] > 0.0:
+                delta = delta0[m] - d[t]
+                inside = 1.0 if delta > 0 else 0.0
+                pen = delta if delta > 0 else 0.0
+                fc = fx[K_C] * pen ** fx[EXPO] - fx[C_C] * dd[t] * inside
+                f[t] = w - max(fc, 0.0)
+            elif fx[LIFT] > 0.0:
+                f[t] = min(f[t], w)
+        for j in range(n):
+            acc = 0.0
+            for e in range(ne):
+                acc += f[e] * G[e, j]
+            gen[j] = -acc
+        for z in range(nz):
+            dz = 0.0
+            for j in range(n):
+                dz += Gz[z, j] * x[b, j]
+            sz = x[b, 2 * n + z]
+            fz = zk0[z] * dz + zk1[z] * (dz - sz)
+            for j in range(n):
+                gen[j] -= fz * Gz[z, j]
+            out[b, 2 * n + z] = (zk1[z] / zc1[z]) * (dz - sz)
+        for a in range(na):
+            if lag:
+                fa = x[b, 2 * n + nz + a]
+                fdot = (u[b, a] - fa) / fx[TAU]
+                if fx[RATE] > 0.0:
+                    fdot = min(max(fdot, -fx[MAX_RATE]), fx[MAX_RATE])
+                out[b, 2 * n + nz + a] = fdot
+            else:
+                fa = u[b, a]
+            for j in range(n):
+                gen[j] += fa * Ga[a, j]
+        for j in range(n):
+            out[b, j] = x[b, n + j]
+            out[b, n + j] = gen[j] * minv[j]
+    return out
+
+
+rhs = njit(cache=True, nogil=True)(_rhs) if AVAILABLE else _rhs
+"""``rhs(x, r, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0,
+fx, out)``: fills ``out`` (N, n_states) with the state derivative and returns it."""
+
+
+def _rk4(x, road, seq, h, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx):
+    """Classical RK4 over the substeps of one control step (road linear inside a substep), as
+    :meth:`~suspension_gym.envs.sim.simulator.Simulator._rk4` does it: ``road`` (N, S+1, n_road)
+    at the substep boundaries, ``seq`` (N, S, n_act) the force of each substep."""
+    n_b, ns = x.shape
+    k1 = np.empty((n_b, ns))
+    k2 = np.empty((n_b, ns))
+    k3 = np.empty((n_b, ns))
+    k4 = np.empty((n_b, ns))
+    xt = np.empty((n_b, ns))
+    x = x.copy()
+    for j in range(seq.shape[1]):
+        r0 = road[:, j]
+        r1 = road[:, j + 1]
+        rd = (r1 - r0) / h
+        rm = 0.5 * (r0 + r1)
+        u = seq[:, j]
+        _rhs(x, r0, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx, k1)
+        xt[:] = x + 0.5 * h * k1
+        _rhs(xt, rm, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx, k2)
+        xt[:] = x + 0.5 * h * k2
+        _rhs(xt, rm, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx, k3)
+        xt[:] = x + h * k3
+        _rhs(xt, r1, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx, k4)
+        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+if AVAILABLE:
+    _rhs = rhs
+    rk4 = njit(cache=True, nogil=True)(_rk4)
+    """``rk4(x, road, seq, h, *model arrays)``: the state after the control step (compiled)."""
+else:
+    rk4 = None
