@@ -11,8 +11,9 @@ quarter       QuarterCar-v0 defaults, full-state agent       >= 90 % of LQR's re
                                                              at no worse tyre load
 quarter_      QuarterCar-v0 defaults, sensor-like            the same, for the record
 sensors       observations only
-limits        QuarterCar-v0 + actuator_limits, bump_stop,    agent reward > clipped LQR
-              tire_liftoff
+limits        QuarterCar-v0 + actuator_limits, bump_stop,    agent reward > clipped LQR and
+              tire_liftoff                                   > optimised passive (paired
+                                                             95 % intervals)
 halfcar_ice   HalfCar-v0, vehicle ford_ka_ice_half_car       rear-seat a_w below passive
 halfcar_ev    HalfCar-v0, vehicle ford_ka_ev_half_car        share of the EV comfort loss
                                                              recovered
@@ -251,6 +252,11 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
             # Same test episodes for both: the per-episode difference removes the road-to-road
             # spread that dominates each policy's own interval.
             c["reward_minus_lqr_ci_low"], c["reward_minus_lqr_ci_high"] = paired["ci_low"], paired["ci_high"]
+        paired_passive = _paired(rec, agent, "optimised-passive")
+        if paired_passive is not None:  # the limits claim: above the best passive damper too
+            c["reward_minus_optimised_passive"] = paired_passive["mean"]
+            c["reward_minus_optimised_passive_ci_low"] = paired_passive["ci_low"]
+            c["reward_minus_optimised_passive_ci_high"] = paired_passive["ci_high"]
         aw, tl = _m(rec, agent, "a_w_rms"), _m(rec, agent, "tire_load_ratio_rms")
         refs = ["passive", "optimised-passive", "optimised-passive-road-holding"]
         refs += [DEFAULT_REWARD_PASSIVE] if DEFAULT_REWARD_PASSIVE in rec["policies"] else []

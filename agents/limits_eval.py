@@ -71,7 +71,9 @@ def _policies(env_id: str, kw: dict[str, Any], names: tuple[str, ...], agents: t
         else:
             out.extend(make_policies(name, env_id, kw))
     for path in agents:
-        out.append(load_agent(path, name=f"agent:{Path(path).name}"))
+        p = Path(path)
+        label = f"{p.parent.name}/{p.stem}" if p.suffix == ".zip" else p.name
+        out.append(load_agent(p, name=f"agent:{label}"))
     return out
 
 
@@ -133,15 +135,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--test-episodes", type=int, default=64)
     parser.add_argument("--policies", default=",".join(POLICIES))
     parser.add_argument("--agents", default=str(shipped_agent()),
-                        help="comma-separated run directories of trained limits agents ('' for none; "
-                             "default: the shipped one)")
+                        help="comma-separated run directories (or model .zip files in one) of trained "
+                             "limits agents ('' for none; default: the shipped one)")
     parser.add_argument("--out", default=None,
                         help="folder for limits_eval.json (nothing written without it)")
     args = parser.parse_args(argv)
     if args.test_episodes < 2:
         parser.error("--test-episodes must be at least 2")
     agents = tuple(a.strip() for a in args.agents.split(",") if a.strip())
-    missing = [a for a in agents if not (Path(a) / "model.zip").is_file()]
+    missing = [a for a in agents if not (Path(a).suffix == ".zip" and Path(a).is_file())
+               and not (Path(a) / "model.zip").is_file()]
     if missing:
         parser.error(f"no trained agent (model.zip) in {', '.join(missing)}")
     names = tuple(p.strip() for p in args.policies.split(",") if p.strip())

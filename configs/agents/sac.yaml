@@ -84,23 +84,41 @@ QuarterCar-v0-sensors:
 # force is limited to 1000 N and 20 kN/s, soft bump stops engage after 50 mm of travel (the
 # episode ends at 80 mm) and the tyre can leave the road.
 #
-# The agent is a residual on the clipped LQR (action: lqr_residual, agents/actions.py): its
-# output is added to the LQR's action, so it starts as the LQR and learns the corrections.
-# Plain SAC (linear or [64, 64] actor, sensor or full-state observations, increments of the
-# delivered force, lower target entropy, TD3) never beat the clipped LQR here: with the
-# slew limit every run learned ~4-15 % over passive in 20k steps and then drifted back
-# towards passive. The residual agent shows the same drift after 20k steps (the best
-# periodic evaluation is shipped; see the benchmark notes).
+# The agent is a residual on the constrained MPC of the car with the task's reward-optimised
+# passive damper (action: passive_mpc_residual, agents/actions.py; residual policy learning,
+# Silver et al. 2018, Johannink et al. 2019). On the nominal damper (2388 N s/m) no controller
+# beat the optimised passive damper (1350 N s/m, simulated): the slew limit keeps the actuator
+# from cancelling the stiff damper's fast forces (MPC -39 reward, clipped LQR -76 on 64
+# held-out episodes). On the optimised damper the same MPC beats it (agents/limits_eval.py,
+# mpc-optimised-passive). The residual's output layer starts at zero, so the untrained agent
+# is that MPC; residual_scale 0.2 bounds the residual to +-200 N (one slew step).
+#
+# The drift: every run without a critic burn-in lost its base within the first 2.5k steps
+# after the warm-up, whatever the learning rate (3e-5 to 3e-4), residual scale (0.1 to 1),
+# initial entropy coefficient (1, 0.1, 0.01), batch (256, 1024) or training reward (the
+# task's own or the shaped one below), with the observation statistics frozen at 5k steps in
+# every run (evaluation reward of the MPC residual: -904 -> -1135 to -3356; of the passive
+# residual: -932 -> -4019). The actor's first updates follow a critic fitted to the uniform
+# random warm-up actions, whose action gradient is wrong near the base. critic_burn_in keeps
+# the actor fixed until the critic has fitted the base's own (noisy) behaviour for 15k steps;
+# then no run collapsed and a 40k run ended within 0.2 % of its best. Training on the task's
+# own reward (B and C roads, termination) was worse than on the shaped one (-919 vs -901 at
+# 30k on the evaluation episodes). Plain SAC (linear or [64, 64] actor, sensor or full-state
+# observations, increments of the delivered force, lower target entropy, TD3) and the
+# residual on the clipped LQR of the nominal car never beat the optimised passive damper.
 QuarterCar-v0-limits:
   env: suspension_gym/QuarterCar-v0
-  n_timesteps: 100000
+  n_timesteps: 80000
   n_envs: 4
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: false}
-  action: lqr_residual
+  normalize_until: 5000
+  action: passive_mpc_residual
+  residual_scale: 0.2
+  critic_burn_in: 20000
   env_kwargs:
-    # actuator_force: the force the rate-limited actuator actually delivers (hidden otherwise);
-    # full_state: what the LQR of the residual head feeds back.
+    # actuator_force: the force the rate-limited actuator actually delivers (the MPC's slew
+    # constraint starts from it); full_state: what the MPC feeds back.
     observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed,
                    actuator_force]
     full_state: true
@@ -113,7 +131,7 @@ QuarterCar-v0-limits:
     termination: {travel: penalize}
     reward: {travel: 10.0}
     road: {iso_classes: [C]}
-  learning_rate: 0.0003
+  learning_rate: lin_0.0001
   buffer_size: 100000
   batch_size: 256
   gamma: 0.98
@@ -121,11 +139,12 @@ QuarterCar-v0-limits:
   train_freq: 1
   gradient_steps: 2
   learning_starts: 5000
+  ent_coef: auto_0.01
   target_entropy: -3.0
   policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
-  eval_freq: 10000
+  eval_freq: 5000
   eval_episodes: 16
-  checkpoint_freq: 50000
+  checkpoint_freq: 10000
 
 # In-wheel-motor agent: the seed 003 quarter car with the Elaphe S400 motor on rubber mounts
 # (InWheelQuarterCar-v0 defaults, vehicle carsim_class_a_in_wheel_s400, 10 states). Full-state

@@ -44,6 +44,11 @@ def test_paired_difference_uses_the_same_episodes():
     c = benchmarks.claims("limits", rec)["agent"]
     assert c["reward_minus_lqr_ci_low"] > 0  # significant although each interval spans 600
     assert c["reward_minus_lqr_ci_low"] < 10.0 < c["reward_minus_lqr_ci_high"]
+    assert "reward_minus_optimised_passive" not in c  # that baseline was not run
+    rec["policies"]["optimised-passive"] = {"episode_rewards": (road + 12.0).tolist()}
+    c = benchmarks.claims("limits", rec)["agent"]
+    assert c["reward_minus_optimised_passive"] == pytest.approx(-2.0)
+    assert c["reward_minus_optimised_passive_ci_high"] < 0  # below it on every episode
 
 
 def test_ev_recovery_is_the_share_of_the_conversion_loss():

@@ -37,3 +37,28 @@ def test_cli_rejects_a_directory_without_an_agent(tmp_path, capsys):
         limits_eval.main(["--agents", str(tmp_path), "--test-episodes", "2"])
     assert exc.value.code == 2
     assert "no trained agent" in capsys.readouterr().err
+
+
+def test_shipped_limits_agent_is_the_mpc_residual_on_its_recorded_damper():
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("daqp")
+    import json
+
+    from suspension_gym.agents.catalog import task_kwargs
+    from suspension_gym.agents.learned import load_agent
+    from suspension_gym.agents.policy import passive_policy
+    from suspension_gym.agents.rollout import rollout
+
+    run = limits_eval.shipped_agent()
+    cfg = json.loads((run / "config.json").read_text())
+    env_id, kw = limits_eval.task()
+    # Trained on the limits task itself (so `shipped` and the benchmarks evaluate it there).
+    assert cfg["env_id"] == env_id and task_kwargs(cfg["env_kwargs"]) == kw
+    agent = load_agent(run)
+    assert agent.action_mode == "passive_mpc_residual" and agent.residual_scale == 0.2
+    assert agent.env_kwargs["vehicle"].params.damping == cfg["base_damper"]["damping"]["damping"]
+    assert agent.env_kwargs["reward"] == cfg["base_damper"]["reward"]
+    short = {**kw, "episode_length": 2.0}
+    seeds = [TEST_SEED]
+    passive = rollout(env_id, passive_policy(), seeds, short).reward[0]
+    assert rollout(env_id, agent, seeds, short).reward[0] > passive
