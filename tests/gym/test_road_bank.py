@@ -45,7 +45,7 @@ def test_bank_psd_matches_iso_within_the_welch_confidence_band():
         sel = (f >= lo) & (f < hi)
         fine = np.linspace(lo, hi, 2001)
         ratio = psd[sel].mean() / (np.trapezoid(iso8608_psd(fine, "B"), fine) / (hi - lo))
-        assert abs(ratio - 1.0) < 4.0 / np.sqrt(segments * sel.sum()) + 0.02, (lo, ratio)
+        assert abs(ratio - 1.0) < 4.0 / np.sqrt(segments * sel.sum()), (lo, ratio)
 
 
 def test_the_bank_continues_across_its_seam_as_the_harmonic_sum():
