@@ -303,7 +303,9 @@ def markdown(results: dict[str, Any]) -> str:
                 cells.append("n/a" if v is None else f"{v['mean']:.4g} ±{half:.2g}")
             lines.append(f"| {p} | " + " | ".join(cells) + f" | {100 * s['terminated']:.0f} % |")
         for agent, c in rec.get("claims", {}).items():
-            lines += ["", f"**{agent}**: " + ", ".join(f"{k} = {100 * v:+.1f} %" if "minus" not in k else
+            # A claim of a baseline that was not run is NaN, read back from JSON as None.
+            lines += ["", f"**{agent}**: " + ", ".join(f"{k} = n/a" if v is None else
+                                                       f"{k} = {100 * v:+.1f} %" if "minus" not in k else
                                                        f"{k} = {v:+.1f}" for k, v in c.items())]
         for front, rows in rec.get("frontier_gains", {}).items():
             lines += ["", f"Best a_w change of any controller without preview at no worse tyre load "

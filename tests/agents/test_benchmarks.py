@@ -158,3 +158,17 @@ def test_the_default_rewards_damper_ignores_the_reward_weights():
     assert damping == pytest.approx(passive_curve(env_id)["optima"]["reward"]["damping"], rel=1e-3)
     assert own.params.damping < 0.8 * damping  # comfort-weighted: a softer damper
     assert pol.name == benchmarks.DEFAULT_REWARD_PASSIVE
+
+
+def test_markdown_of_a_record_read_back_from_json_with_a_missing_baseline():
+    import json
+
+    from suspension_gym.envs.io import jsonable
+
+    rec = _record({"passive": -1000.0, "lqr": -800.0, "agent": -850.0},
+                  {"passive": 2.0, "lqr": 1.4, "agent": 1.6}, {"passive": 0.25, "lqr": 0.24, "agent": 0.24})
+    rec["claims"] = benchmarks.claims("limits", rec)  # no road-holding damper: NaN claims
+    back = json.loads(json.dumps(jsonable(rec), allow_nan=False))
+    assert back["claims"]["agent"]["a_w_vs_optimised-passive-road-holding"] is None
+    text = benchmarks.markdown({"limits": back})
+    assert "a_w_vs_optimised-passive-road-holding = n/a" in text
