@@ -101,7 +101,8 @@ QuarterCar-v0-sensors:
 # residual: -932 -> -4019). The actor's first updates follow a critic fitted to the uniform
 # random warm-up actions, whose action gradient is wrong near the base. critic_burn_in keeps
 # the actor fixed until the critic has fitted the base's own (noisy) behaviour for 15k steps;
-# then no run collapsed and a 40k run ended within 0.2 % of its best. Training on the task's
+# then the runs fell at most 14 below their base after the burn-in (46 on the task's own
+# reward) and came back, and a 40k run ended within 0.2 % of its best. Training on the task's
 # own reward (B and C roads, termination) was worse than on the shaped one (-919 vs -901 at
 # 30k on the evaluation episodes). Plain SAC (linear or [64, 64] actor, sensor or full-state
 # observations, increments of the delivered force, lower target entropy, TD3) and the
