@@ -153,9 +153,18 @@ def run_case(index: int, hidden_names: tuple[str, ...], nominal: Vehicle, seed: 
     }
 
 
+def confusion_labels(results: list[dict]) -> list[str]:
+    """``none``, every hideable candidate, then any other label a case selected (the rebound side
+    of a stop, a damper knee, a sensor or chain candidate), in first-seen order."""
+    labels = [NONE, *HIDDEN_NAMES]
+    for r in results:
+        labels += [s for s in r["selected"] if s not in labels]
+    return labels
+
+
 def confusion(results: list[dict]) -> dict[str, dict[str, int]]:
     """Label confusion counts: every hidden label (or ``none``) against every selected one (or ``none``)."""
-    labels = [NONE, *HIDDEN_NAMES]
+    labels = confusion_labels(results)
     mat = {h: dict.fromkeys(labels, 0) for h in labels}
     for r in results:
         for h in r["hidden"] or [NONE]:

@@ -9,8 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..io import agg_pyplot, save_figure_atomic, write_json_atomic, write_text_atomic
-from .benchmark import NONE, confusion
-from .synthetic import HIDDEN_NAMES
+from .benchmark import NONE, confusion, confusion_labels
 
 SHORT = {NONE: "none", "damper_asymmetry": "dampAsym", "coulomb_friction": "friction",
          "bump_stop": "bumpStop", "tire_liftoff": "liftoff", "actuator_lag": "actLag",
@@ -23,9 +22,9 @@ SHORT = {NONE: "none", "damper_asymmetry": "dampAsym", "coulomb_friction": "fric
 def format_confusion(results: list[dict]) -> str:
     """Rows: hidden label; columns: selected label (a pair case counts in two rows)."""
     mat = confusion(results)
-    labels = [NONE, *HIDDEN_NAMES]
+    labels = confusion_labels(results)
     width = max(len(v) for v in SHORT.values()) + 1
-    head = "hidden \\ selected".ljust(24) + "".join(SHORT[c].rjust(width) for c in labels)
+    head = "hidden \\ selected".ljust(24) + "".join(SHORT.get(c, c).rjust(width) for c in labels)
     rows = [head]
     for h in labels:
         if sum(mat[h].values()) == 0:
@@ -64,12 +63,12 @@ def _markdown(results: list[dict], summary: dict[str, Any]) -> str:
 def _plot(results: list[dict], path: Path) -> Path:
     plt = agg_pyplot()
     mat = confusion(results)
-    labels = [NONE, *HIDDEN_NAMES]
+    labels = confusion_labels(results)
     m = np.array([[mat[h][c] for c in labels] for h in labels], dtype=float)
     fig, ax = plt.subplots(figsize=(8, 7))
     ax.imshow(m, cmap="Blues")
-    ax.set_xticks(range(len(labels)), [SHORT[c] for c in labels], rotation=60, fontsize=8)
-    ax.set_yticks(range(len(labels)), [SHORT[c] for c in labels], fontsize=8)
+    ax.set_xticks(range(len(labels)), [SHORT.get(c, c) for c in labels], rotation=60, fontsize=8)
+    ax.set_yticks(range(len(labels)), [SHORT.get(c, c) for c in labels], fontsize=8)
     for i in range(len(labels)):
         for j in range(len(labels)):
             if m[i, j]:
