@@ -317,23 +317,9 @@ class VehicleModel:
         u = self._u(x, u)
         if not linear and rhs_kernel.AVAILABLE:
             arrays = [np.asarray(a, dtype=float) for a in (x, r, r_dot, u)]
-            return rhs_kernel.rhs(*arrays, *self._kernel_args, np.empty((x.shape[0], self.n_states)))
+            out = np.empty((x.shape[0], self.n_states))
+            return rhs_kernel.rhs(*arrays, *rhs_kernel.model_arrays(self), out)
         return self._evaluate(x, r, r_dot, u, linear)[0]
-
-    @property
-    def _kernel_args(self) -> tuple:
-        """The model's matrices and effect parameters in :func:`.rhs_kernel.rhs` order (cached)."""
-        cached = self.__dict__.get("_kernel_cache")
-        if cached is None:
-            delta0 = self.__dict__.get("_delta0")
-            delta0 = np.zeros(self._tires.size) if delta0 is None else np.asarray(delta0, dtype=float)
-            c = np.ascontiguousarray
-            cached = (c(self.G), c(self.H), c(self.k), c(self.c), c(self.Gz), c(self.zk0), c(self.zk1),
-                      c(self.zc1), c(self._Ga, dtype=float), c(self._minv), self._struts.astype(np.int64),
-                      self._tires.astype(np.int64), c(self._static_load), delta0,
-                      rhs_kernel.effect_vector(self))
-            object.__setattr__(self, "_kernel_cache", cached)
-        return cached
 
     def outputs(self, x: np.ndarray, r: np.ndarray, r_dot: np.ndarray,
                 u: np.ndarray | None = None, linear: bool = False) -> np.ndarray:

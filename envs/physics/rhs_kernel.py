@@ -59,6 +59,20 @@ def effect_vector(model) -> np.ndarray:
     return v
 
 
+def model_arrays(model) -> tuple:
+    """``model``'s matrices and effect parameters in :func:`rhs` order, made once per model."""
+    cached = model.__dict__.get("_kernel_cache")
+    if cached is None:
+        delta0 = model.__dict__.get("_delta0")
+        delta0 = np.zeros(model._tires.size) if delta0 is None else np.asarray(delta0, dtype=float)
+        c = np.ascontiguousarray
+        cached = (c(model.G), c(model.H), c(model.k), c(model.c), c(model.Gz), c(model.zk0), c(model.zk1),
+                  c(model.zc1), c(model._Ga, dtype=float), c(model._minv), model._struts.astype(np.int64),
+                  model._tires.astype(np.int64), c(model._static_load), delta0, effect_vector(model))
+        object.__setattr__(model, "_kernel_cache", cached)
+    return cached
+
+
 def _rhs(x, r, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx, out):
     n_b, n = x.shape[0], G.shape[1]
     ne, nz, na = G.shape[0], Gz.shape[0], Ga.shape[0]

@@ -288,7 +288,7 @@ class Simulator:
         if rhs_kernel.AVAILABLE and not self._filters:
             f = np.asarray
             return rhs_kernel.rk4(f(x, dtype=float), f(road, dtype=float), f(seq, dtype=float), float(h),
-                                  *self.model._kernel_args)
+                                  *rhs_kernel.model_arrays(self.model))
         for j in range(self.substeps):
             r0, r1 = road[:, j], road[:, j + 1]
             rd = (r1 - r0) / h
