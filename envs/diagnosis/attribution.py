@@ -47,8 +47,7 @@ class SelectionRules:
     gap_margin: float = 0.10
     """``J <= (1 + gap_margin) Jn`` counts as no gap left."""
     max_effects: int = 3
-    """Most vehicle and actuator candidates selected together (a measurement-chain reading
-    comes on top)."""
+    """Most candidates selected together."""
     top_k: int = 4
     """Candidates tried on top of a selection."""
     screen_fraction: float = 0.05

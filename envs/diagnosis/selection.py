@@ -31,12 +31,6 @@ from .candidates import Candidate, conflicts
 from .gap import gap_dict
 
 
-def _n_effects(s: Scored) -> int:
-    """Terms of the vehicle and actuator: a measurement-chain reading is not an effect of the car
-    and does not take one of :attr:`SelectionRules.max_effects`."""
-    return sum(t.candidate.kind != "chain" for t in s.terms)
-
-
 def _penalised(s: Scored, attributor: Attributor, j_noise: float) -> float:
     return s.j_holdout + attributor.rules.param_penalty * j_noise * s.n_params
 
@@ -46,7 +40,7 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
     rules = att.rules
     by_name = {s.names[0]: s for s in singles}
     j_cur = j_nominal if current is None else current.j_holdout
-    while rules.gap_left(j_cur, j_noise) and (current is None or _n_effects(current) < rules.max_effects):
+    while rules.gap_left(j_cur, j_noise) and (current is None or len(current.terms) < rules.max_effects):
         chosen = () if current is None else current.names
         pool = [s.names[0] for s in singles
                 if s.names[0] not in chosen and not any(conflicts(s.names[0], c) for c in chosen)]

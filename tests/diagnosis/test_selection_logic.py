@@ -112,24 +112,3 @@ def test_a_parameter_error_is_tried_with_the_earlier_terms_free():
     assert tried[("knee", "damping")] is None and tried[("knee", "friction")] == {"friction"}
     second = next(s for s in steps if s["step"] == "add" and len(s["explanation"]) == 2)
     assert set(second["explanation"]) == {"knee", "damping"}
-
-
-def test_a_chain_reading_does_not_take_an_effect_slot():
-    # Knee, then the chain reading, then friction: three effects allowed, so friction still enters.
-    table = {("knee",): 0.0106, ("friction",): 0.02, ("chain",): 0.05, ("chain", "knee"): 0.004,
-             ("friction", "knee"): 0.006, ("chain", "friction"): 0.019,
-             ("chain", "friction", "knee"): 0.0009}
-
-    class Chained(ScriptedAttributor):
-        def fit(self, terms, grid_for=None, free=None, max_nfev=None, retries=1):
-            return self._scored(terms, table.get(tuple(sorted(t.name for t in terms)), J_NOMINAL))
-
-        def screen(self, current, pool, by_name):
-            return {n: {"chain": 0.003, "friction": 0.002}.get(n, 0.0) for n in pool}
-
-    att = Chained()
-    att.rules = SelectionRules(max_effects=2)
-    chain = Candidate("chain", "chain")
-    _, selected, _, _ = select(att, [_cand("knee", 2), _cand("friction"), chain], J_NOMINAL,
-                               gap_dict({"x": NOISE}))
-    assert set(selected.names) == {"knee", "chain", "friction"}
