@@ -187,6 +187,8 @@ def _rk4(x, road, seq, h, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires
 
 
 if AVAILABLE:
+    # numba resolves globals when it compiles: rebinding the name makes the compiled RK4 call
+    # the compiled right-hand side instead of the Python function.
     _rhs = rhs
     rk4 = njit(cache=True, nogil=True)(_rk4)
     """``rk4(x, road, seq, h, *model arrays)``: the state after the control step (compiled)."""
