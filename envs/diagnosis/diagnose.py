@@ -37,7 +37,8 @@ class DiagnosisSettings:
     skip: float = 1.0
     """Seconds excluded at the start of every log (unknown initial state) [s]."""
     segment: float = 0.5
-    """Kept length of a segmented nonlinear replay [s]."""
+    """Kept length of a segmented nonlinear replay [s] (without numba; with it a nonlinear
+    replay is one compiled pass over the whole log)."""
     warmup: float = 1.5
     """Lead-in of each segment [s] (the replay's cost is ``segment + warmup`` of simulation)."""
     candidates: tuple[str, ...] | None = None

@@ -8,14 +8,18 @@ logged inputs are read as samples of band-limited signals (measured through the 
 acquisition, not issued as a held command): :mod:`.reconstruction` gives the held values, road
 nodes and the same-instant inputs of the outputs' direct terms.
 
-Two ways to run, same model and same simulator:
+Two ways to run, same model and same simulator (``auto``: sequential with numba, else
+segmented for nonlinear models):
 
 * **sequential** - one pass over the whole log (all logs of one sample rate batched). Linear
   models use the simulator's exact lifted map (its documented ``PhiT``/``RT``/``UT``
   matrices) with the input terms formed for all steps at once, which is exact and ~10x faster
   than calling ``step`` per sample; models with actuator delay or limits call ``step``.
-* **segmented** - for nonlinear models (RK4). The log is cut into short segments that run as
-  one batch; each segment starts ``warmup`` seconds early from the state of the model's linear
+  Nonlinear models run :meth:`~suspension_gym.envs.sim.simulator.Simulator.trajectory`: with
+  numba one compiled RK4 loop over the log (~20-30 ms for two 40 s logs), without it ``step``
+  per sample.
+* **segmented** - for nonlinear models without numba (RK4). The log is cut into short segments
+  that run as one batch; each segment starts ``warmup`` seconds early from the state of the model's linear
   part (nonlinear effects removed, replayed sequentially and cached), so the difference of the
   two decays before the kept part begins. A 40 s log then costs one 2 s simulation instead
   of a 40 s one (steps, not batch rows, set the cost while the batch is small). The tests bound
@@ -31,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import Vehicle
+from ..physics import rhs_kernel
 from ..physics.effects import NONLINEAR_EFFECTS, Effects
 from ..physics.params import strut_damping_fields
 from ..sim.simulator import Simulator
@@ -138,10 +143,10 @@ class Replayer:
             max_step: float | None = None, delay: float = 0.0, sampled: bool = False) -> Replay:
         """Replay every log with ``vehicle``, actuator ``gain`` (signed) and dead time ``delay`` [s].
 
-        ``mode``: ``"auto"`` (sequential if linear, else segmented), ``"sequential"`` or
-        ``"segmented"``. ``max_step`` caps the RK4 step [s] (default :func:`rk4_step`). The
-        delay acts on the logged command (:func:`.variant.delayed_command`). ``sampled``: the
-        logged inputs are samples of band-limited signals (:mod:`.reconstruction`).
+        ``mode``: ``"auto"`` (sequential if linear or numba is installed, else segmented),
+        ``"sequential"`` or ``"segmented"``. ``max_step`` caps the RK4 step [s] (default
+        :func:`rk4_step`). The delay acts on the logged command (:func:`.variant.delayed_command`).
+        ``sampled``: the logged inputs are samples of band-limited signals (:mod:`.reconstruction`).
         """
         if mode not in ("auto", "sequential", "segmented"):
             raise ValueError(f"mode must be 'auto', 'sequential' or 'segmented', got {mode!r}")
@@ -158,7 +163,7 @@ class Replayer:
         outputs: list[np.ndarray | None] = [None] * len(self.logs)
         for dt, idx in self._groups:
             sim = Simulator(model, dt, substeps=max(1, math.ceil(dt / h - 1e-9)), method="rk4")
-            if mode == "sequential":
+            if mode == "sequential" or (mode == "auto" and rhs_kernel.AVAILABLE):
                 ys = self._sequential_step(sim, idx, gain, delay=delay, sampled=sampled)
             else:
                 ys = self._segmented(sim, vehicle, gain, idx, delay, sampled)
@@ -255,22 +260,19 @@ class Replayer:
                          delay: float = 0.0, sampled: bool = False):
         road, force, lengths, now = self._batch(idx, gain, delay, sampled)
         n, t_max, nr = road.shape
-        frac = np.arange(sim.substeps + 1) / sim.substeps
         state = sim.equilibrium_state(road[:, 0])
         y = np.empty((n, t_max, len(sim.output_names)))
         y[:, 0] = sim.outputs(state.x, road[:, 0], np.zeros((n, nr)), np.zeros((n, force.shape[2])))
-        direct = now is not None and _direct_inputs(sim)
-        record = keep_states or direct
-        x = np.empty((n, t_max, sim.n_states)) if record else None
-        if record:
-            x[:, 0] = state.x
-        for k in range(t_max - 1):
-            seg = road[:, k, None] + frac[None, :, None] * (road[:, k + 1] - road[:, k])[:, None]
-            y[:, k + 1] = sim.step(state, seg, force[:, k])
-            if record:
-                x[:, k + 1] = state.x
-        if direct:
+        x, applied = sim.trajectory(state, road, force[:, :-1])
+        if now is not None and _direct_inputs(sim):
             y[:, 1:] = _direct_outputs(sim, x[:, 1:], [a[:, 1:] for a in now])
+        else:
+            # The road and rate at the end of each step exactly as Simulator.step forms them
+            # from the substep points (r + frac (r' - r)), so both paths give the same numbers.
+            frac = np.arange(sim.substeps + 1) / sim.substeps
+            rise = road[:, 1:] - road[:, :-1]
+            end, before = road[:, :-1] + frac[-1] * rise, road[:, :-1] + frac[-2] * rise
+            y[:, 1:] = _direct_outputs(sim, x[:, 1:], [end, (end - before) / sim.h, applied])
         ys = [y[b, :lengths[b]] for b in range(n)]
         return (ys, [x[b, :lengths[b]] for b in range(n)]) if keep_states else ys
 

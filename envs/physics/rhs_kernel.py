@@ -73,86 +73,99 @@ def model_arrays(model) -> tuple:
     return cached
 
 
-def _rhs(x, r, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx, out):
-    n_b, n = x.shape[0], G.shape[1]
+def _rhs_row(x, r, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx, out,
+             d, dd, f, gen):
+    """One vehicle's state derivative into ``out`` (1-D arrays; ``d``, ``dd``, ``f``, ``gen``
+    scratch of the element and coordinate sizes), so that loops over time allocate nothing."""
+    n = G.shape[1]
     ne, nz, na = G.shape[0], Gz.shape[0], Ga.shape[0]
     nr = H.shape[1]
     lag = fx[TAU] > 0.0
+    for e in range(ne):
+        a0 = 0.0
+        a1 = 0.0
+        for j in range(n):
+            a0 += G[e, j] * x[j]
+            a1 += G[e, j] * x[n + j]
+        b0 = 0.0
+        b1 = 0.0
+        for i in range(nr):
+            b0 += H[e, i] * r[i]
+            b1 += H[e, i] * rd[i]
+        d[e] = a0 + b0
+        dd[e] = a1 + b1
+        f[e] = d[e] * k[e]
+        f[e] += dd[e] * c[e]
+    for s in struts:
+        ds, dds = d[s], dd[s]
+        coef = c[s]
+        if fx[ASYM] > 0.0:
+            coef = fx[C_REB] if dds > 0 else fx[C_COMP]
+            f[s] = ds * k[s] + coef * dds
+        if fx[KNEE] > 0.0:
+            excess = max(abs(dds) - fx[VK], 0.0)
+            f[s] -= (1.0 - fx[RATIO]) * coef * math.copysign(excess, dds)
+        if fx[FRIC] > 0.0:
+            f[s] += fx[F_C] * math.tanh(dds / fx[V_S])
+        if fx[STOP] > 0.0:
+            f[s] += fx[K_S] * min(ds + fx[CLR], 0.0) + fx[K_R] * max(ds - fx[R_CLR], 0.0)
+    for m in range(tires.shape[0]):
+        t = tires[m]
+        w = load[t]
+        if fx[CONTACT] > 0.0:
+            delta = delta0[m] - d[t]
+            inside = 1.0 if delta > 0 else 0.0
+            pen = delta if delta > 0 else 0.0
+            fc = fx[K_C] * pen ** fx[EXPO] - fx[C_C] * dd[t] * inside
+            f[t] = w - max(fc, 0.0)
+        elif fx[LIFT] > 0.0:
+            f[t] = min(f[t], w)
+    for j in range(n):
+        acc = 0.0
+        for e in range(ne):
+            acc += f[e] * G[e, j]
+        gen[j] = -acc
+    for z in range(nz):
+        dz = 0.0
+        for j in range(n):
+            dz += Gz[z, j] * x[j]
+        sz = x[2 * n + z]
+        fz = zk0[z] * dz + zk1[z] * (dz - sz)
+        for j in range(n):
+            gen[j] -= fz * Gz[z, j]
+        out[2 * n + z] = (zk1[z] / zc1[z]) * (dz - sz)
+    for a in range(na):
+        if lag:
+            fa = x[2 * n + nz + a]
+            fdot = (u[a] - fa) / fx[TAU]
+            if fx[RATE] > 0.0:
+                fdot = min(max(fdot, -fx[MAX_RATE]), fx[MAX_RATE])
+            out[2 * n + nz + a] = fdot
+        else:
+            fa = u[a]
+        for j in range(n):
+            gen[j] += fa * Ga[a, j]
+    for j in range(n):
+        out[j] = x[n + j]
+        out[n + j] = gen[j] * minv[j]
+
+
+def _rhs(x, r, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0, fx, out):
+    ne, n = G.shape
     d = np.empty(ne)
     dd = np.empty(ne)
     f = np.empty(ne)
     gen = np.empty(n)
-    for b in range(n_b):
-        for e in range(ne):
-            a0 = 0.0
-            a1 = 0.0
-            for j in range(n):
-                a0 += G[e, j] * x[b, j]
-                a1 += G[e, j] * x[b, n + j]
-            b0 = 0.0
-            b1 = 0.0
-            for i in range(nr):
-                b0 += H[e, i] * r[b, i]
-                b1 += H[e, i] * rd[b, i]
-            d[e] = a0 + b0
-            dd[e] = a1 + b1
-            f[e] = d[e] * k[e]
-            f[e] += dd[e] * c[e]
-        for s in struts:
-            ds, dds = d[s], dd[s]
-            coef = c[s]
-            if fx[ASYM] > 0.0:
-                coef = fx[C_REB] if dds > 0 else fx[C_COMP]
-                f[s] = ds * k[s] + coef * dds
-            if fx[KNEE] > 0.0:
-                excess = max(abs(dds) - fx[VK], 0.0)
-                f[s] -= (1.0 - fx[RATIO]) * coef * math.copysign(excess, dds)
-            if fx[FRIC] > 0.0:
-                f[s] += fx[F_C] * math.tanh(dds / fx[V_S])
-            if fx[STOP] > 0.0:
-                f[s] += fx[K_S] * min(ds + fx[CLR], 0.0) + fx[K_R] * max(ds - fx[R_CLR], 0.0)
-        for m in range(tires.shape[0]):
-            t = tires[m]
-            w = load[t]
-            if fx[CONTACT] > 0.0:
-                delta = delta0[m] - d[t]
-                inside = 1.0 if delta > 0 else 0.0
-                pen = delta if delta > 0 else 0.0
-                fc = fx[K_C] * pen ** fx[EXPO] - fx[C_C] * dd[t] * inside
-                f[t] = w - max(fc, 0.0)
-            elif fx[LIFT] > 0.0:
-                f[t] = min(f[t], w)
-        for j in range(n):
-            acc = 0.0
-            for e in range(ne):
-                acc += f[e] * G[e, j]
-            gen[j] = -acc
-        for z in range(nz):
-            dz = 0.0
-            for j in range(n):
-                dz += Gz[z, j] * x[b, j]
-            sz = x[b, 2 * n + z]
-            fz = zk0[z] * dz + zk1[z] * (dz - sz)
-            for j in range(n):
-                gen[j] -= fz * Gz[z, j]
-            out[b, 2 * n + z] = (zk1[z] / zc1[z]) * (dz - sz)
-        for a in range(na):
-            if lag:
-                fa = x[b, 2 * n + nz + a]
-                fdot = (u[b, a] - fa) / fx[TAU]
-                if fx[RATE] > 0.0:
-                    fdot = min(max(fdot, -fx[MAX_RATE]), fx[MAX_RATE])
-                out[b, 2 * n + nz + a] = fdot
-            else:
-                fa = u[b, a]
-            for j in range(n):
-                gen[j] += fa * Ga[a, j]
-        for j in range(n):
-            out[b, j] = x[b, n + j]
-            out[b, n + j] = gen[j] * minv[j]
+    for b in range(x.shape[0]):
+        _rhs_row(x[b], r[b], rd[b], u[b], G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load,
+                 delta0, fx, out[b], d, dd, f, gen)
     return out
 
 
+if AVAILABLE:
+    # numba resolves globals when it first compiles a caller: the compiled kernels below call
+    # the compiled row function, not this Python one.
+    _rhs_row = njit(cache=True, nogil=True, inline="always")(_rhs_row)
 rhs = njit(cache=True, nogil=True)(_rhs) if AVAILABLE else _rhs
 """``rhs(x, r, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load, delta0,
 fx, out)``: fills ``out`` (N, n_states) with the state derivative and returns it."""
@@ -186,11 +199,82 @@ def _rk4(x, road, seq, h, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires
     return x
 
 
+def _trajectory(x0, f0, road, seq, rate_step, h, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load,
+                delta0, fx):
+    """RK4 over a whole log in one compiled loop (:meth:`.Simulator.trajectory`).
+
+    ``road`` (N, T, n_road) at the control steps, linear inside each; ``seq`` (N, T-1, S, n_act)
+    the per-substep force commands, slew-limited here by ``rate_step`` [N per substep] (``inf``:
+    none) from the applied force ``f0``. Returns the states (N, T, n_states) and the force
+    applied in each step's last substep (N, T-1, n_act). Vehicle by vehicle, with the
+    arithmetic of :func:`_rk4` in the same order, into scratch allocated once: the row function
+    is inlined because passing its two dozen arrays per call cost more than the laws.
+    """
+    n_b, n_t, nr = road.shape
+    n_sub, na = seq.shape[2], seq.shape[3]
+    ns = x0.shape[1]
+    ne, n = G.shape
+    xs = np.empty((n_b, n_t, ns))
+    applied = np.empty((n_b, max(n_t - 1, 0), na))
+    d, dd, f, gen = np.empty(ne), np.empty(ne), np.empty(ne), np.empty(n)
+    scratch = np.empty((6, ns))
+    k1, k2, k3, k4, xt, x = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5]
+    seg = np.empty((n_sub + 1, nr))
+    r0, r1, rd, rm = np.empty(nr), np.empty(nr), np.empty(nr), np.empty(nr)
+    u = np.empty(na)
+    limited = rate_step < np.inf
+    frac = np.arange(n_sub + 1) / n_sub
+    for b in range(n_b):
+        x[:] = x0[b]
+        xs[b, 0] = x
+        prev = f0[b].copy()
+        for t in range(n_t - 1):
+            for j in range(n_sub + 1):
+                for i in range(nr):
+                    seg[j, i] = road[b, t, i] + frac[j] * (road[b, t + 1, i] - road[b, t, i])
+            for j in range(n_sub):
+                for i in range(nr):
+                    r0[i] = seg[j, i]
+                    r1[i] = seg[j + 1, i]
+                    rd[i] = (r1[i] - r0[i]) / h
+                    rm[i] = 0.5 * (r0[i] + r1[i])
+                for a in range(na):
+                    v = seq[b, t, j, a]
+                    if limited:
+                        v = prev[a] + min(max(v - prev[a], -rate_step), rate_step)
+                        prev[a] = v
+                    u[a] = v
+                _rhs_row(x, r0, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load,
+                         delta0, fx, k1, d, dd, f, gen)
+                for i in range(ns):
+                    xt[i] = x[i] + 0.5 * h * k1[i]
+                _rhs_row(xt, rm, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load,
+                         delta0, fx, k2, d, dd, f, gen)
+                for i in range(ns):
+                    xt[i] = x[i] + 0.5 * h * k2[i]
+                _rhs_row(xt, rm, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load,
+                         delta0, fx, k3, d, dd, f, gen)
+                for i in range(ns):
+                    xt[i] = x[i] + h * k3[i]
+                _rhs_row(xt, r1, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires, load,
+                         delta0, fx, k4, d, dd, f, gen)
+                for i in range(ns):
+                    x[i] = x[i] + (h / 6.0) * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+            xs[b, t + 1] = x
+            applied[b, t] = u
+    return xs, applied
+
+
 if AVAILABLE:
-    # numba resolves globals when it compiles: rebinding the name makes the compiled RK4 call
-    # the compiled right-hand side instead of the Python function.
+    # numba resolves globals when it compiles: rebinding the names makes the compiled kernels
+    # call the compiled right-hand side and RK4 step instead of the Python functions.
     _rhs = rhs
     rk4 = njit(cache=True, nogil=True)(_rk4)
     """``rk4(x, road, seq, h, *model arrays)``: the state after the control step (compiled)."""
+    _rk4 = rk4
+    trajectory = njit(cache=True, nogil=True)(_trajectory)
+    """``trajectory(x0, f0, road, seq, rate_step, h, *model arrays)``: states and applied forces
+    of a whole replay (compiled)."""
 else:
     rk4 = None
+    trajectory = None

@@ -253,6 +253,44 @@ class Simulator:
         state.x = self._rk4(state.x, road, seq)
         return self.outputs(state.x, road[:, -1], rate_last, seq[:, -1])
 
+    def trajectory(self, state: SimState, road: np.ndarray, commands: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+        """Advance ``state`` in place over ``T - 1`` control steps in one call.
+
+        ``road``: (N, T, n_road) elevations [m] at the control steps, linear inside each step
+        (as a log's samples); ``commands``: (N, T-1, n_act) force commands [N], each held over its
+        step. Returns the states (N, T, n_states), index 0 the start, and the force [N] applied
+        in the last substep of each step (N, T-1, n_act). Same as ``T - 1`` calls of
+        :meth:`step`; with numba (``[fast]``) the RK4 path runs as one compiled loop, which
+        makes a long replay cheaper than any batch of short ones.
+        """
+        n, n_t = road.shape[:2]
+        frac = np.arange(self.substeps + 1) / self.substeps
+        if not (self.method == "rk4" and rhs_kernel.AVAILABLE and not self._filters):
+            xs = np.empty((n, n_t, self.n_states))
+            applied = np.empty((n, max(n_t - 1, 0), self.model.n_actuators))
+            xs[:, 0] = state.x
+            for t in range(n_t - 1):
+                seg = road[:, t, None] + frac[None, :, None] * (road[:, t + 1] - road[:, t])[:, None]
+                self.step(state, seg, commands[:, t])
+                xs[:, t + 1], applied[:, t] = state.x, state.force
+            return xs, applied
+        cmd = np.clip(np.asarray(commands, dtype=float), -self._max_force, self._max_force)
+        if self.n_history:
+            stacked = np.concatenate([state.commands, cmd], axis=1)
+            seq = stacked[:, self.n_history + np.arange(n_t - 1)[:, None] + self._offsets[None, :]]
+            state.commands = stacked[:, n_t - 1:]
+        else:
+            seq = np.broadcast_to(cmd[:, :, None, :], (*cmd.shape[:2], self.substeps, cmd.shape[2]))
+        rate_step = self._max_rate * self.h if self._discrete_rate else math.inf
+        f = np.ascontiguousarray
+        xs, applied = rhs_kernel.trajectory(
+            f(state.x, dtype=float), f(state.force, dtype=float), f(road, dtype=float), f(seq, dtype=float),
+            float(rate_step), float(self.h), *rhs_kernel.model_arrays(self.model))
+        if n_t > 1:
+            state.x, state.force = xs[:, -1].copy(), applied[:, -1].copy()
+        return xs, applied
+
     def outputs(self, x: np.ndarray, r: np.ndarray, r_dot: np.ndarray, force: np.ndarray
                 ) -> np.ndarray:
         """Outputs (plant then weighted) at states ``x`` with road ``r``, ``r_dot`` and force."""

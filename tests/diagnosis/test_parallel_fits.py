@@ -21,13 +21,13 @@ def test_workers_and_cache_change_nothing_but_the_work(tmp_path, nominal, make_p
     hidden = {"coulomb_friction": {"friction_force": 150.0}, "damping_error": {"damping": 1800.0}}
     fit, hold = make_pair(tmp_path, nominal, hidden, seed=7, duration=4.0)
     calls = {"n": 0}
-    original = replay_mod.Replayer._segmented
+    original = replay_mod.Replayer._sequential_step
 
     def counting(self, *args, **kwargs):
         calls["n"] += 1
         return original(self, *args, **kwargs)
 
-    monkeypatch.setattr(replay_mod.Replayer, "_segmented", counting)
+    monkeypatch.setattr(replay_mod.Replayer, "_sequential_step", counting)
     serial = diagnose_files([fit], [hold], DiagnosisSettings(candidates=CANDS), progress=False)
     with_cache, calls["n"] = calls["n"], 0
     assert serial.selected is not None and set(serial.selected.names) >= {"coulomb_friction", "damping_error"}

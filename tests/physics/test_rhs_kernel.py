@@ -62,3 +62,30 @@ def test_compiled_rk4_step_equals_numpy(vehicle, effects, monkeypatch):
         results.append((state.x, np.stack(outs)))
     for a, b in zip(*results):
         np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-11 * np.max(np.abs(b)))
+
+
+DELAYED = {**LIMITED, "actuator_lag": {"time_constant": 0.0, "delay": 0.007}}
+"""A dead time without a lag state: the slew limit then acts on the per-substep commands."""
+
+
+@pytest.mark.parametrize("vehicle,effects", [*CASES[:4], ("carsim_class_a_quarter_car", DELAYED), CASES[5]])
+def test_compiled_trajectory_equals_step_loop(vehicle, effects, monkeypatch):
+    """One compiled loop over a whole log = the same steps one call at a time in numpy (delay
+    history, slew limit, applied force and the state carried out included)."""
+    model = load_vehicle(vehicle).with_effects(effects).build()
+    sim = Simulator(model, 0.005, substeps=3, method="rk4")
+    rng = np.random.default_rng(6)
+    n, n_t = 3, 120
+    road = np.cumsum(rng.normal(size=(n, n_t, model.n_road)) * 1e-3, axis=1)
+    commands = rng.normal(size=(n, n_t - 1, model.n_actuators)) * 700.0
+    results = []
+    for available in (True, False):
+        monkeypatch.setattr(rhs_kernel, "AVAILABLE", available)
+        state = sim.equilibrium_state(road[:, 0])
+        xs, applied = sim.trajectory(state, road, commands)
+        results.append((xs, applied, state.x, state.force, state.commands))
+    assert results[1][1].std() > 0
+    for a, b in zip(*results):
+        assert a.shape == b.shape
+        if b.size:
+            np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-11 * max(np.max(np.abs(b)), 1e-300))
