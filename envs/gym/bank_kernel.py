@@ -1,4 +1,4 @@
-"""Compiled row copy of the road bank reader (:meth:`.bank_reader.BankReader._copy`).
+"""Compiled row copy and read of the road bank reader (:class:`.bank_reader.BankReader`).
 
 Every :data:`~.bank_reader.CHUNK` steps the reader copies, per vehicle, the bank points its
 next steps read into a row per stream, and for a wheel between grid points (the half car's
@@ -7,7 +7,10 @@ stream over every vehicle's row, and the interpolation three more over a tempora
 half car's read took 0.48-0.52 ms a step with the numpy copy, 0.20-0.36 ms compiled, 4096
 vehicles, load ~3); compiled with numba it is one pass per vehicle, whose streams read the
 same few cache lines of the bank. Same points and the same
-operations in the same order, so equal to the numpy copy bit for bit (tested). Without numba
+operations in the same order, so equal to the numpy copy bit for bit (tested). Each step's
+read of the rows (a transposing copy) and the obstacle patches of the vehicles that reach
+theirs are compiled too (0.08-0.2 ms a step of fancy indexing in numpy where a tenth of the
+vehicles have an obstacle placed), equal to the numpy read bit for bit. Without numba
 installed (``pip install suspension-gym[fast]``) the numpy copy runs.
 """
 
@@ -41,4 +44,54 @@ def _copy_rows(flat, k0, rows, first, keep, frac, exact, bufs):
                     bufs[s, i, j] = flat[p + j] * k + flat[p + j + 1] * t
 
 
-copy_rows = njit(cache=True)(_copy_rows) if AVAILABLE else None
+def _read_rows(bufs, k, plan, dest):
+    """A step's samples from the row buffers: for each stream ``(start, step, s, p)`` of
+    ``plan``, ``dest[start + j step, i] = bufs[s, i, k + j]`` for ``j < p``."""
+    n = dest.shape[1]
+    for q in range(plan.shape[0]):
+        start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
+        for i in range(n):
+            for j in range(p):
+                dest[start + j * step, i] = bufs[s, i, k + j]
+
+
+def _unready(on, off, ready, tick, todo):
+    """Vehicles whose obstacle a window reaches at ``tick`` and whose patch is not made yet,
+    into ``todo``; returns their number."""
+    m = 0
+    for i in range(on.size):
+        if on[i] <= tick and off[i] >= tick and not ready[i]:
+            todo[m] = i
+            m += 1
+    return m
+
+
+def _add_patches(dest, tick, on, off, t0, steps, w0, g0, patch, whole, frac, exact):
+    """Add to one channel's rows ``dest`` (w, n) the obstacle patches of the vehicles whose
+    windows reach them at ``tick``, as :meth:`.bank_reader.BankReader._add_obstacles` does:
+    patch column ``clip(local + whole, 0, last)`` (``whole`` (w, 1) for an exact channel), or
+    for a fractional one ``p0 (1 - t) + p1 t`` of that column and the next."""
+    last = patch.shape[1] - 1
+    shared = whole.shape[1] == 1
+    for i in range(on.size):
+        if not (on[i] <= tick and off[i] >= tick):
+            continue
+        local = min(tick - t0[i], steps) * w0 - g0[i] + 1
+        for j in range(dest.shape[0]):
+            a = local + (whole[j, 0] if shared else whole[j, i])
+            j0 = min(max(a, 0), last)
+            if exact:
+                dest[j, i] += patch[i, j0]
+            else:
+                t = frac[j, i]
+                j1 = min(max(a + 1, 0), last)
+                dest[j, i] += patch[i, j0] * (1.0 - t) + patch[i, j1] * t
+
+
+if AVAILABLE:
+    copy_rows = njit(cache=True)(_copy_rows)
+    read_rows = njit(cache=True)(_read_rows)
+    unready = njit(cache=True)(_unready)
+    add_patches = njit(cache=True)(_add_patches)
+else:
+    copy_rows = read_rows = unready = add_patches = None

@@ -13,7 +13,8 @@ interpolated rear wheel). So every :data:`CHUNK` steps the reader copies, per ve
 stream (a wheel's samples of one grid phase), the contiguous run of bank points those steps
 read into a row of a small buffer, and each step reads one column block of the rows (a reset
 copies its vehicles' rows for the rest of the chunk). A random obstacle is a short patch of
-grid points per vehicle, added to the samples of the few vehicles whose window reaches it.
+grid points per vehicle, added to the samples of the few vehicles whose window reaches it
+(:mod:`.bank_obstacles`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import math
 import numpy as np
 
 from . import bank_kernel
+from .bank_obstacles import ObstaclePatches
 from .config import OBSTACLE_RANGES
 from .episode_roads import GRID, EpisodeDraw, EpisodeRoads
 from .road_bank import BankSet, RoadBankConfig, bank_speeds
@@ -34,7 +36,7 @@ _BLOCK = 512
 """Vehicles per copy (bounds the temporary of a fancy-indexed copy)."""
 
 
-class BankReader:
+class BankReader(ObstaclePatches):
     """Road windows of ``n`` vehicles from the bank ``bank`` (see module docstring).
 
     Channel ``c`` (a wheel at offset ``offsets[c]`` [m], a sample every ``rates[c]`` physics
@@ -68,6 +70,7 @@ class BankReader:
         if min(self._sizes) < roads.n_pts:
             raise ValueError(f"road_bank.length {bank.length:g} m is shorter than an episode's road")
         self._classes, self._speeds = cfg.iso_classes, self.speeds.tolist()
+        self._obstacle_draw = cfg.obstacle_probability > 0
         self.base = np.zeros(n, dtype=np.int64)
         """Flat bank index of each vehicle's episode grid point 0."""
         self.t0 = np.zeros(n, dtype=np.int64)
@@ -115,6 +118,7 @@ class BankReader:
         for k, st in enumerate(self.streams):
             st["k"] = k  # an index, not views: a pickle would copy views apart from the arrays
         self._plan = [(st["rows"], st["k"], st["p"]) for st in self.streams]
+        self._plan_array = np.array([(r.start, r.step or 1, k, p) for r, k, p in self._plan], dtype=np.int64)
         self._tau0 = None
         self._g = np.empty(n, dtype=np.int64)
         self._idx = np.empty((max(c[0] for c in self.channels), n), dtype=np.int64)
@@ -136,19 +140,24 @@ class BankReader:
         self.compiled = True
         """Copy the rows with the compiled kernel (:mod:`.bank_kernel`) where numba is installed."""
         self._empty = np.zeros(0)
+        self._empty2 = np.zeros((0, 0))
+        self._todo = np.empty(n, dtype=np.int64)
 
     # --- reset ---------------------------------------------------------------------------
     def draw(self, rng: np.random.Generator) -> EpisodeDraw:
-        """One episode's draws, in a fixed order: class, speed, bank offset (one ``random(3)``),
-        then the obstacle as :meth:`.EpisodeRoads.draw` draws it."""
-        u0, u1, u2 = rng.random(3).tolist()  # one call: a scalar draw costs about as much
+        """One episode's draws, in a fixed order: class, speed, bank offset, then the obstacle
+        as :meth:`.EpisodeRoads.draw` draws it (its first draw in the same ``random(4)``)."""
+        if self._obstacle_draw:  # one call: a scalar draw costs about as much as four
+            u0, u1, u2, u3 = rng.random(4).tolist()
+        else:
+            (u0, u1, u2), u3 = rng.random(3).tolist(), None
         speeds = self._speeds
         nc, ns = len(self._classes), len(speeds)
         c, s = min(int(u0 * nc), nc - 1), min(int(u1 * ns), ns - 1)
         b = c * ns + s
         size = self._sizes[b]
         offset = self._starts[b] + min(int(u2 * size), size - 1)
-        return EpisodeDraw(self._classes[c], speeds[s], None, self.roads.obstacle(rng, speeds[s]), offset)
+        return EpisodeDraw(self._classes[c], speeds[s], None, self.roads.obstacle(rng, speeds[s], u3), offset)
 
     def start(self, cols: np.ndarray, tick0: int, draws: list[EpisodeDraw]) -> np.ndarray:
         """Start the episodes ``draws`` of vehicles ``cols`` at tick ``tick0``; returns the road
@@ -198,52 +207,6 @@ class BankReader:
                 row += w
         return r0
 
-    def _place(self, placed: list[tuple[int, EpisodeDraw]], tick0: int) -> None:
-        """The obstacles of vehicles ``placed`` (vehicle, draw): their grid points and the
-        ticks their windows reach them (the patch itself is made when one first does: most
-        episodes of an early policy end before their obstacle)."""
-        lead, h = self.roads.lead, self.roads.h
-        rows, params, g0, g1 = [], [], [], []
-        for i, d in placed:
-            kind, values = d.obstacle
-            p = dict(values)
-            step = GRID * d.speed * h
-            first = p["position"] + lead * step  # the episode grid starts at x0 = 0
-            rows.append(i)
-            params.append((p["height"] if kind == "cosine_bump" else -float(p["depth"]), p["length"],
-                           first, step))
-            g0.append(max(math.floor(first / step) - 1, 0))
-            g1.append(min(math.ceil((first + p["length"]) / step) + 2, self.roads.n_pts))
-        if max(b - a for a, b in zip(g0, g1)) > self._patch_len:
-            raise AssertionError("obstacle longer than its patch")
-        rows, g0, g1 = np.array(rows), np.array(g0), np.array(g1)
-        self._shape[rows] = params
-        self.g0[rows], self.g1[rows] = g0, g1
-        self._ready[rows] = False
-        # Grid points a step's windows read: k w0 + [lo, hi]; reached while they meet [g0, g1).
-        lo, hi = lead, lead + self.w0 + 1
-        for _, whole, frac in self.channels:
-            if frac is not None:
-                lo = np.minimum(lo, whole[0, rows])
-                hi = np.maximum(hi, whole[-1, rows] + 1)
-        w0 = self.w0
-        self.on[rows] = tick0 + np.maximum((g0 - hi) // w0 - 1, 0)
-        self.off[rows] = tick0 + (g1 - lo) // w0 + 1
-
-    def _patches(self, rows: np.ndarray) -> None:
-        """The patches of vehicles ``rows``: their raised cosines (a pothole is one of negative
-        height) on grid points ``g0, g0 + 1, ...`` below ``g1``, evaluated as
-        :class:`~suspension_gym.envs.roads.CosineBump` does, bit for bit."""
-        height, length, a, dx = (self._shape[rows, k, None] for k in range(4))
-        g = self.g0[rows, None] + np.arange(self._patch_len)
-        x = 0.0 + dx * g
-        z = 0.5 * height * (1.0 - np.cos(2.0 * np.pi * np.clip(x - a, 0.0, length) / length))
-        z[(x < a) | (x >= a + length) | (g >= self.g1[rows, None])] = 0.0
-        self.patch[rows, 0] = 0.0
-        self.patch[rows, 1:1 + self._patch_len] = z
-        self.patch[rows, -1] = 0.0
-        self._ready[rows] = True
-
     # --- step ----------------------------------------------------------------------------
     def column(self, tick: int, channel: int = 0) -> int:
         """Unused without preview (the ring's logical sample): 0."""
@@ -263,6 +226,11 @@ class BankReader:
             column = dest[:, 0]
             for rows, s, p in self._plan:
                 column[rows] = bufs[s, 0, k:k + p]
+        elif self.compiled and bank_kernel.AVAILABLE:
+            bank_kernel.read_rows(bufs, k, self._plan_array, dest)
+            if self._obstacles:
+                self._add_compiled(dest, tick)
+            return
         else:
             for rows, s, p in self._plan:
                 dest[rows] = bufs[s, :, k:k + p].T
@@ -341,40 +309,6 @@ class BankReader:
             row += w
         if self._obstacles:
             self._add_obstacles(dest, cols, tick)
-
-    def _add_obstacles(self, dest: np.ndarray, cols, tick) -> None:
-        """Add the patches of the vehicles whose windows reach their obstacle at ``tick``."""
-        if self.n == 1 and not self.on[0] <= tick <= self.off[0]:  # a single env: no arrays
-            return
-        t = np.asarray(tick, dtype=np.int64)
-        if isinstance(cols, slice):  # every vehicle: no index arrays
-            hit = np.flatnonzero(np.less_equal(self.on, t) & np.greater_equal(self.off, t))
-            i = hit
-        else:
-            vehicles = np.asarray(cols)
-            hit = np.flatnonzero((t >= self.on[vehicles]) & (t <= self.off[vehicles]))
-            i = vehicles[hit]
-        if not hit.size:
-            return
-        todo = i[~self._ready[i]]
-        if todo.size:
-            self._patches(todo)
-        k = np.minimum((t if t.ndim == 0 else t[hit]) - self.t0[i], self.T) * self.w0
-        local = k - self.g0[i] + 1  # patch column of episode grid point 0 of this step
-        rows = i[None, :]
-        row = 0
-        last = self._patch_len + 1
-        for w, whole, frac in self.channels:
-            a = whole if frac is None else whole[:, i]
-            j = np.clip(local[None, :] + a, 0, last)
-            p0 = self.patch[rows, j]
-            if frac is None:
-                dest[row:row + w, hit] += p0
-            else:
-                t_ = frac[:, i]
-                p1 = self.patch[rows, np.clip(local[None, :] + a + 1, 0, last)]
-                dest[row:row + w, hit] += p0 * (1.0 - t_) + p1 * t_
-            row += w
 
     def front(self, i: int, j: np.ndarray) -> np.ndarray:
         """Channel 0 at its logical samples ``j`` (``tick S / rate`` from tick 0) of vehicle

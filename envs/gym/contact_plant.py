@@ -151,7 +151,7 @@ class ContactPlant:
                         ok = False
                         break
             if not ok:
-                self._fine(np.zeros(1, dtype=np.int64), cur, nxt)
+                self.fine(np.zeros(1, dtype=np.int64), cur, nxt)
         else:
             nw = self.nw
             cur[nw:nw + self.na] = u
@@ -182,11 +182,15 @@ class ContactPlant:
                 low[flying] = (neg != want).any(axis=(0, 1))
             bad = np.flatnonzero(low) if low.any() else None
             if bad is not None and bad.size:
-                self._fine(bad, cur, nxt)
+                self.fine(bad, cur, nxt)
+        self.swap()
+
+    def swap(self) -> None:
+        """Make the buffer the last step wrote the current one."""
         self._cur = 1 - self._cur
         self.out = self._outs[self._cur]
 
-    def _fine(self, cols: np.ndarray, cur: np.ndarray, nxt: np.ndarray) -> None:
+    def fine(self, cols: np.ndarray, cur: np.ndarray, nxt: np.ndarray) -> None:
         """Vehicles ``cols`` again from the start of the step, each mode change located."""
         modes, lay, nx, nw, na = self.modes, self.layout, self.nx, self.nw, self.na
         front = self.front

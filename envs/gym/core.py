@@ -23,9 +23,11 @@ import numpy as np
 
 from .assembly import assemble, make_simulator, randomized_vehicle
 from .bank_reader import BankReader
+from .compiled_step import CompiledStep
 from .config import EnvDefaults, EnvOptions
 from .contact_plant import ContactPlant
-from .episode_roads import GRID, EpisodeRoad, EpisodeRoads
+from .episode_queries import EpisodeQueries
+from .episode_roads import GRID, EpisodeRoads
 from .episode_sums import EpisodeSums
 from .layout import build_layout
 from .plant import LinearPlant, SimulatorPlant, equilibrium_map, initial_block, matmul_columns
@@ -35,7 +37,7 @@ from .step_result import StepResult
 from .task import PENALTIES, TERMS, build_task
 
 
-class BatchedSuspension:
+class BatchedSuspension(EpisodeQueries):
     """N vehicles of one environment configuration (see module docstring)."""
 
     def __init__(self, defaults: EnvDefaults, options: EnvOptions, n: int, render: bool = False,
@@ -142,6 +144,9 @@ class BatchedSuspension:
         self._plain_obs = self.noise is None and not self._prev.size
         self.D = options.delay_steps
         self.hist = np.zeros((self.D + 1, n, self.n_obs), dtype=np.float32) if self.D else None
+        self.compiled = True
+        """Step a batch through the compiled kernel (:mod:`.compiled_step`) where numba is installed."""
+        self._compiled = CompiledStep(self) if CompiledStep.applies(self) else None
 
     # --- reset ---------------------------------------------------------------------------
     def reset(self, cols: np.ndarray, rngs: list[np.random.Generator], first_tick: int,
@@ -263,6 +268,8 @@ class BatchedSuspension:
         step, reward (the task's terms on the outputs at its end), terminate, then the
         observation of the new state and the metrics of the episodes that ended.
         """
+        if self._compiled is not None and self.compiled:
+            return self._compiled.step(action, active)
         a, clipped = self._checked(action)
         t = self.tick
         out = self._integrate(self._actuator_input(a), t)
@@ -358,10 +365,12 @@ class BatchedSuspension:
             lag = self._prev_lag
             self._prev_hist[t % (lag + 1)] = obs[:, self._n_lin:]
             obs[:, self._n_lin:] = self._prev_hist[(t - lag) % (lag + 1)]
-        if self.hist is not None:
-            self.hist[t % (self.D + 1)] = obs
-            obs = self.hist[(t - self.D) % (self.D + 1)].copy()
-        return obs
+        return obs if self.hist is None else self._delayed(obs, t)
+
+    def _delayed(self, obs: np.ndarray, t: int) -> np.ndarray:
+        """The observations of step ``t - D`` (the sensor delay line), ``obs`` stored."""
+        self.hist[t % (self.D + 1)] = obs
+        return self.hist[(t - self.D) % (self.D + 1)].copy()
 
     def _episode_ends(self, ended: np.ndarray, active: np.ndarray | None
                       ) -> tuple[dict[str, np.ndarray] | None, np.ndarray | None]:
@@ -372,39 +381,3 @@ class BatchedSuspension:
             return None, None
         idx = np.flatnonzero(ended)
         return self._metrics(idx), idx
-
-    def _metrics(self, idx: np.ndarray) -> dict[str, np.ndarray]:
-        if self.sums is not None:
-            return self.sums.metrics(idx, self.tick - self.first_tick[idx], self.static_loads[:, idx],
-                                     self.dt, self.clipped[idx])
-        return self.records.metrics(idx, self.first_tick[idx], self.tick, self.asm, self.static_loads,
-                                    self.dt, self.clipped)
-
-    def episode_metrics(self, i: int) -> dict[str, float]:
-        """Metrics of vehicle ``i``'s current episode over the steps taken so far (those of the
-        episode that just ended, until the next reset)."""
-        if self.draws[i] is None:
-            raise ValueError("no episode yet: call reset() first")
-        if self.tick == self.first_tick[i]:
-            raise ValueError("no step taken in this episode yet: the metrics need at least one")
-        m = self._metrics(np.array([i]))
-        return {k: float(v[0]) for k, v in m.items()}
-
-    def signals(self, cols) -> dict[str, np.ndarray]:
-        """Recorded end-of-step signals of the current episodes of vehicles ``cols`` (sharing a
-        start), by name, each (M, steps): what the episode metrics are computed from."""
-        cols = np.atleast_1d(np.asarray(cols, dtype=np.int64))
-        return self.records.gathered(int(self.first_tick[cols[0]]), self.tick, cols)
-
-    def episode_road(self, i: int) -> EpisodeRoad:
-        """Vehicle ``i``'s current episode road, rebuilt with the roads module."""
-        if self.draws[i] is None:
-            raise ValueError("no episode yet: call reset() first")
-        return self.roads.episode_road(self.draws[i])
-
-    def values(self, names: tuple[str, ...], i: int) -> dict[str, float]:
-        """Current recorded/extra signals of vehicle ``i`` by name (for rendering)."""
-        lay, out = self.layout, self.plant.out
-        res = {n: float(out[r, i]) for n, r in zip(lay.rec_names, lay.rec_rows)}
-        res.update({n: float(out[lay.extra.start + k, i]) for k, n in enumerate(lay.extra_names)})
-        return {n: res[n] for n in names} if names else res

@@ -160,15 +160,19 @@ class EpisodeRoads:
             ph = (lo, u[lo:max(lo, used)])
         return EpisodeDraw(cls, speed, state, self.obstacle(rng, speed)), ph
 
-    def obstacle(self, rng: np.random.Generator, speed: float) -> tuple | None:
-        """The episode's random obstacle (or None) at ``speed`` [m/s], the last draws."""
-        cfg = self.config
-        if not (cfg.obstacle_probability > 0 and rng.random() < cfg.obstacle_probability):
+    def obstacle(self, rng: np.random.Generator, speed: float, u: float | None = None) -> tuple | None:
+        """The episode's random obstacle (or None) at ``speed`` [m/s], the last draws; ``u``:
+        its first draw (``rng.random()``, whether there is one) when the caller drew it."""
+        cfg, p = self.config, self.config.obstacle_probability
+        if not (p > 0 and (rng.random() if u is None else u) < p):
             return None
         kind = cfg.obstacle_types[int(rng.integers(len(cfg.obstacle_types)))]
-        params = [(k, _uniform(rng, *r)) for k, r in OBSTACLE_RANGES[kind].items()]
+        ranges = OBSTACLE_RANGES[kind]
+        # One random(k): the k values of k random() calls, bit for bit (as _uniform draws them).
+        us = rng.random(len(ranges) + 1).tolist()
+        params = [(k, lo + (hi - lo) * x) for (k, (lo, hi)), x in zip(ranges.items(), us)]
         distance = speed * (self.samples - self.lookahead - 1) * self.h
-        params.append(("position", _uniform(rng, 0.2, 0.8) * distance))
+        params.append(("position", (0.2 + (0.8 - 0.2) * us[-1]) * distance))
         return (kind, tuple(params))
 
     def band(self, speed: float) -> tuple[int, int]:

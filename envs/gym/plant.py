@@ -207,8 +207,12 @@ class LinearPlant:
                 matmul_columns(self.M, cur[:self.nin], nxt[self.front:])
         else:
             nxt[self.front:] = np.matmul(self.M, cur[:self.nin].T[:, :, None])[:, :, 0].T
+        self.swap()
+
+    def swap(self) -> None:
+        """Make the buffer the last step wrote the current one."""
         self._cur = 1 - self._cur
-        self.out = nxt[self.front:]
+        self.out = self._bufs[self._cur][self.front:]
 
     def set_rows(self, cols, state: SimState, speed: np.ndarray, block: np.ndarray,
                  asm: Assembly | None = None) -> None:

@@ -187,10 +187,11 @@ class SuspensionVectorEnv(CoreDescription, VectorEnv):
             ended &= mask
             if ended.any():
                 metrics: dict[str, Any] = {}
-                for k, v in res.metrics.items():
-                    full = np.zeros(self.num_envs)
-                    full[res.ended] = v
-                    metrics[k], metrics[f"_{k}"] = full, ended
+                # One 2-D scatter; the values are its rows (views), not one array per key.
+                full = np.zeros((len(res.metrics), self.num_envs))
+                full[:, res.ended] = np.array(list(res.metrics.values()))
+                for k, row in zip(res.metrics, full):
+                    metrics[k], metrics[f"_{k}"] = row, ended
                 info["episode_metrics"], info["_episode_metrics"] = metrics, ended
         return info
 

@@ -1,0 +1,153 @@
+"""Compiled batch step: plant, reward, termination, running sums and observation in one pass.
+
+:meth:`~.core.BatchedSuspension.step` on a batch is a dozen numpy passes over every vehicle's
+rows (the lifted product, the travel clamp, the squares and term weights, the limit maxima,
+the record and running-sum updates, the observation clip and cast), each a trip through
+memory for a few operations. On the exact plants (:class:`~.plant.LinearPlant` and the
+per-mode maps of :class:`~.contact_plant.ContactPlant`) this kernel makes them one pass per
+block of :data:`BLOCK` vehicles, while their rows are in the cache: the product with the
+plant's own map (the dynamics are not written again here, only read), then per vehicle the
+same reward, termination and running-sum arithmetic as the numpy path, writing into
+preallocated buffers. A contact vehicle whose switching rows disagree with its mode is left
+to the plant's own mode-locating step (:meth:`~.contact_plant.ContactPlant.fine`) and then
+finished by :func:`finish`, as in the numpy path.
+
+The sums of the products run in another order than BLAS's, so the outputs agree with the
+numpy path to rounding (about 1e-15 relative, tested to 1e-12); everything after the product
+is the same operation on the same operands. Without numba (``pip install suspension-gym[fast]``)
+the numpy path runs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+try:
+    from numba import njit
+except ImportError:  # the numpy step runs instead
+    njit = None
+
+AVAILABLE = njit is not None
+"""Whether numba is installed, so that the compiled step runs."""
+
+BLOCK = 512
+"""Vehicles per block: their rows of the output block stay in the cache between passes."""
+
+# Integer parameters, packed into one array (a kernel call unboxes each argument).
+(P_TRAVEL0, P_TRAVEL1, P_LIM1, P_COST0, P_NCOMF, P_TRAVEL_TERM, P_LIFT_TERM, P_T, P_TICK,
+ P_OBS, P_SUMS) = range(11)
+N_PARAMS = 11
+
+
+def _in_range(a):
+    """Whether every element of ``a`` is finite and in [-1, 1] (NaN fails both tests)."""
+    flat = a.ravel()
+    for k in range(flat.size):
+        x = flat[k]
+        if not (x >= -1.0 and x <= 1.0):
+            return False
+    return True
+
+
+def _finish(ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl_rows, force_rows,
+            vel_rows, first_tick, end_tick, active, quad, reward, term_pen, lift_pen, terminated,
+            truncated, record, squares, fourth, max_abs, power, obs, ended):
+    """Everything after the plant for every vehicle (its outputs a column of ``out``), each
+    row a pass over a block of vehicles; returns (episodes ended among the ``active``, their
+    vehicles in ``ended``; vehicles at a limit)."""
+    travel0, travel1, lim1, cost0 = ip[P_TRAVEL0], ip[P_TRAVEL1], ip[P_LIM1], ip[P_COST0]
+    tick, n_quad, n_cost = ip[P_TICK], W.shape[0], W.shape[1]
+    top_t, top_l = np.empty(BLOCK), np.empty(BLOCK)
+    q = np.empty(BLOCK)
+    n_ended, n_hit = 0, 0
+    n = out.shape[1]
+    for v0 in range(0, n, BLOCK):
+        width = min(BLOCK, n - v0)
+        v1 = v0 + width
+        for b in range(width):
+            top_t[b], top_l[b] = -np.inf, -np.inf
+        for r in range(travel0, travel1):  # the ramps' penalty is max(p, 0)^2; > 1: the stop
+            row = out[r, v0:v1]
+            for b in range(width):
+                x = row[b]
+                row[b] = 0.0 if x < 0.0 else x
+                top_t[b] = x if x > top_t[b] else top_t[b]
+        for r in range(travel1, lim1):
+            row = out[r, v0:v1]
+            for b in range(width):
+                x = row[b]
+                top_l[b] = x if x > top_l[b] else top_l[b]
+        for k in range(n_quad):
+            for b in range(width):
+                q[b] = 0.0
+            for j in range(n_cost):
+                w = W[k, j]
+                if w != 0.0:
+                    row = out[cost0 + j, v0:v1]
+                    for b in range(width):
+                        x = row[b]
+                        q[b] += w * (x * x)
+            dest = quad[k, v0:v1]
+            for b in range(width):
+                dest[b] = q[b]
+        total = quad[n_quad - 1, v0:v1]
+        for b in range(width):  # the task's rules (Task.end)
+            v = v0 + b
+            travel_hit, lift_hit = top_t[b] > 1.0, top_l[b] > 1.0
+            term = False
+            if travel_hit or lift_hit:
+                n_hit += 1
+                term = (travel_hit and ip[P_TRAVEL_TERM] != 0) or (lift_hit and ip[P_LIFT_TERM] != 0)
+                t_pen = fp[0] * (ip[P_T] - (tick - first_tick[v])) if term else 0.0
+                l_pen = -fp[1] if (lift_hit and fp[1] > 0.0) else 0.0
+                term_pen[v], lift_pen[v] = t_pen, l_pen
+                reward[v] = total[b] + l_pen + t_pen
+            else:
+                term_pen[v], lift_pen[v] = 0.0, 0.0
+                reward[v] = total[b]
+            terminated[v] = term
+            trunc = end_tick[v] <= tick
+            truncated[v] = trunc
+            if (term or trunc) and active[v]:
+                ended[n_ended] = v
+                n_ended += 1
+        for k in range(rec_rows.size):
+            src, dest = out[rec_rows[k], v0:v1], record[k, v0:v1]
+            for b in range(width):
+                dest[b] = src[b]
+        if ip[P_SUMS] != 0:  # as EpisodeSums.add
+            nc = ip[P_NCOMF]
+            for k in range(sq_rows.size):
+                src, dest = out[sq_rows[k], v0:v1], squares[k, v0:v1]
+                for b in range(width):
+                    x = src[b]
+                    dest[b] += x * x
+                if k < nc:
+                    dest4 = fourth[k, v0:v1]
+                    for b in range(width):
+                        x = src[b]
+                        x2 = x * x
+                        dest4[b] += x2 * x2
+            for k in range(defl_rows.size):
+                d_row, m_row = out[defl_rows[k], v0:v1], max_abs[k, v0:v1]
+                f_row, u_row, p_row = out[force_rows[k], v0:v1], out[vel_rows[k], v0:v1], power[k, v0:v1]
+                for b in range(width):
+                    d = abs(d_row[b])
+                    m_row[b] = d if d > m_row[b] else m_row[b]
+                    p_row[b] += abs(f_row[b] * u_row[b])
+        if ip[P_OBS] != 0:  # clipped to the sensor range, then the cast
+            for k in range(obs_rows.size):
+                src, lo, hi = out[obs_rows[k], v0:v1], obs_low[k], obs_high[k]
+                for b in range(width):
+                    v = v0 + b
+                    x = src[b]
+                    x = lo if x < lo else x
+                    obs[v, k] = np.float32(hi if x > hi else x)
+    return n_ended, n_hit
+
+
+if AVAILABLE:
+    in_range = njit(cache=True)(_in_range)
+    finish = njit(cache=True)(_finish)
+else:
+    in_range = finish = None
