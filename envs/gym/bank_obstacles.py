@@ -64,6 +64,13 @@ class ObstaclePatches:
         self.patch[rows, -1] = 0.0
         self._ready[rows] = True
 
+    def _patches_ahead(self, tick: int, until: int) -> None:
+        """The patches that windows first reach in ticks ``tick`` to ``until - 1``, made in one
+        pass (not one pass in each step where some vehicle first reaches its obstacle)."""
+        todo = np.flatnonzero((self.on < until) & (self.off >= tick) & ~self._ready)
+        if todo.size:
+            self._patches(todo)
+
     def _add_compiled(self, dest: np.ndarray, tick: int) -> None:
         """:meth:`_add_obstacles` of every vehicle with the compiled kernels (bit for bit)."""
         m = bank_kernel.unready(self.on, self.off, self._ready, tick, self._todo)

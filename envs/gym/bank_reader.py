@@ -220,6 +220,8 @@ class BankReader(ObstaclePatches):
         if tau0 is None or not tau0 <= tick < tau0 + CHUNK:
             self._tau0 = tau0 = tick
             self._copy(slice(None), tick)
+            if self._obstacles and self.n > 1:
+                self._patches_ahead(tick, tick + CHUNK)
         k = (tick - tau0) * self.w0
         bufs = self._bufs
         if self.n == 1:  # a single env: 1-D copies
