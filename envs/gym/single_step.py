@@ -3,8 +3,9 @@
 A single environment is a :class:`~.core.BatchedSuspension` of one vehicle, and its step pays
 for the batch's generality in Python: a dozen method calls, views and slices made afresh
 every step, a :class:`~.step_result.StepResult` unpacked into the Gymnasium tuple. On the
-common path of the exact linear plant (force actuator, no sensor noise, delay or preview:
-``QuarterCar-v0``, ``HalfCar-v0``) this class makes every view once, per plant buffer, and
+common path of an exact plant (the linear one or the contact plant's per-mode maps; force
+actuator, no sensor noise, delay or preview: ``QuarterCar-v0``, ``HalfCar-v2``) this class
+makes every view once, per plant buffer, and
 runs the same numpy operations on the same operands in the same order, so the results are
 bit-identical to :meth:`~.core.BatchedSuspension.step`. A step that leaves the common path
 (an action outside [-1, 1] or not finite, a travel ramp above 0, a limit reached, the end
@@ -18,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from .contact_plant import ContactPlant
 from .plant import LinearPlant
 
 
@@ -27,8 +29,8 @@ class _BufferViews:
 
     def __init__(self, core, buf: np.ndarray, vec: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
         plant, lay = core.plant, core.layout
-        self.vin, self.vout, self.act = vec
-        self.out = buf[plant.front:]
+        self.vin, self.vout, self.act = vec[:3]  # the contact plant's vout runs on to its mu rows
+        self.out = buf[plant.front:plant.front + lay.n_out]
         self.windows = []
         self.window = buf[:plant.nw]
         """Where a road bank's reader writes the step's samples (it has no stored windows)."""
@@ -47,7 +49,7 @@ class SingleStep:
 
     def __init__(self, core) -> None:
         if not self.applies(core):
-            raise ValueError("SingleStep needs one vehicle on the exact linear plant, force "
+            raise ValueError("SingleStep needs one vehicle on an exact (linear or contact) plant, force "
                              "actuator, no sensor noise, delay or preview")
         self.core = core
         plant = core.plant
@@ -63,11 +65,14 @@ class SingleStep:
         self._w_quad, self._low, self._high = core._term_w_quad, core._low_1d, core._high_1d
         self._sq = np.empty(self._views[0].cost_quad.shape)
         self._quad = np.empty((self._w_quad.shape[0], 1))
+        self._contact = type(plant) is ContactPlant
+        self._act_col = [b[plant.nw:plant.nw + plant.na] for b in plant._bufs]
 
     @staticmethod
     def applies(core) -> bool:
         """Whether ``core`` runs the common path this class implements."""
-        return (core.n == 1 and type(core.plant) is LinearPlant and core.plant._vec is not None
+        return (core.n == 1 and type(core.plant) in (LinearPlant, ContactPlant)
+                and core.plant._vec is not None
                 and not core.semi and core._plain_obs and core.hist is None
                 and core._prev_hist is None
                 # The info's signals are read before the travel ramps are clamped.
@@ -95,9 +100,13 @@ class SingleStep:
             for dest, windows in v.windows:
                 dest[:] = windows[slot]
         nxt = self._views[1 - cur]
-        plant.M.dot(v.vin, out=nxt.vout)
-        plant._cur = 1 - cur
-        out = plant.out = nxt.out
+        if self._contact:  # its mode's map, and a mode change located (ContactPlant.step)
+            plant.step(self._act_col[cur])
+            out = plant.out
+        else:
+            plant.M.dot(v.vin, out=nxt.vout)
+            plant._cur = 1 - cur
+            out = plant.out = nxt.out
         floats = nxt.vout.take(self._float_rows).tolist()
         lim = floats[:self._n_lim]
         if max(lim[:self._n_travel]) > 0.0:

@@ -12,6 +12,8 @@ import pytest
 from suspension_gym.envs.gym.single_step import SingleStep
 
 SHORT = {"episode_length": 0.5, "max_episode_steps": 50}
+ROUGH = {"iso_classes": "E", "speed": 30.0, "obstacle_probability": 1.0}
+"""Roads on which the tyres leave the road."""
 
 
 def _pair(env_id: str, **kwargs):
@@ -42,7 +44,10 @@ def _same(a, b, where: str) -> None:
 @pytest.mark.parametrize("env_id, kwargs", [
     ("suspension_gym/QuarterCar-v0", {}), ("suspension_gym/HalfCar-v0", {}),
     # roads read from the bank (chunk copies, obstacle patches)
-    ("suspension_gym/HalfCar-v0", {"road_bank": {"length": 400.0}, "road": {"obstacle_probability": 1.0}})])
+    ("suspension_gym/HalfCar-v0", {"road_bank": {"length": 400.0}, "road": {"obstacle_probability": 1.0}}),
+    # the contact plant: per-mode maps, mode changes located (tyres leave the rough road)
+    ("suspension_gym/QuarterCar-v2", {"road": ROUGH}),
+    ("suspension_gym/HalfCar-v2", {})])
 def test_single_step_is_bit_identical_to_the_batch_step(env_id, kwargs):
     """Random actions (some clipped), held ones driving into the travel limits (penalties,
     terminations), time limits, resets: every returned value equal, not just close."""
@@ -50,7 +55,7 @@ def test_single_step_is_bit_identical_to_the_batch_step(env_id, kwargs):
     assert fast.unwrapped._fast is not None
     rng = np.random.default_rng(0)
     na = fast.action_space.shape[0]
-    ends = fast_steps = 0
+    ends = fast_steps = flying = 0
     _same(fast.reset(seed=3), general.reset(seed=3), "reset")
     for t in range(600):
         a = np.full(na, 0.9) if (t // 40) % 2 else rng.uniform(-1.2, 1.2, na)
@@ -58,10 +63,12 @@ def test_single_step_is_bit_identical_to_the_batch_step(env_id, kwargs):
         fast_steps += bool(np.all(np.abs(a) <= 1.0))
         ra, rb = fast.step(a), general.step(a)
         _same(ra, rb, f"step {t}")
+        flying += int(np.count_nonzero(getattr(fast.unwrapped.core.plant, "mode", 0)))
         if ra[2] or ra[3]:
             ends += 1
             _same(fast.reset(), general.reset(), f"reset after step {t}")
     assert ends >= 5 and fast_steps >= 300  # both paths and episode ends exercised
+    assert flying > 0 or kwargs.get("road") is not ROUGH  # on rough roads: steps in flight
 
 
 def test_single_step_takes_other_action_types_and_refuses_bad_ones():
@@ -81,7 +88,8 @@ def test_single_step_takes_other_action_types_and_refuses_bad_ones():
 def test_single_step_only_where_it_applies_and_rebuilt_on_copies():
     assert gym.make("suspension_gym/QuarterCar-v0", actuator="semi_active").unwrapped._fast is None
     assert gym.make("suspension_gym/QuarterCar-v0", sensor_delay=0.01).unwrapped._fast is None
-    assert gym.make("suspension_gym/QuarterCar-v1").unwrapped._fast is None  # the contact plant
+    assert gym.make("suspension_gym/QuarterCar-v1", sensor_noise={"body_acc": 0.1}).unwrapped._fast is None
+    assert isinstance(gym.make("suspension_gym/QuarterCar-v2").unwrapped._fast, SingleStep)  # contact plant
     env = gym.make("suspension_gym/QuarterCar-v0")
     env.reset(seed=2)
     env.step(np.array([0.3], dtype=np.float32))
