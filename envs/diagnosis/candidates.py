@@ -251,11 +251,11 @@ def _side_quantiles(deflection: np.ndarray, sign: float) -> np.ndarray:
 
 
 def _speed_quantiles(deflection: np.ndarray, dt: float) -> np.ndarray:
-    """Strut-speed quantiles 50/80/95 % [m/s] from the predicted deflection sampled every ``dt``."""
+    """Strut-speed quantiles 25/50/80/95 % [m/s] from the predicted deflection sampled every ``dt``."""
     speed = np.abs(np.diff(np.asarray(deflection, dtype=float))) / dt
     if speed.size < 8 or not np.any(speed > 0):
-        return np.array([0.05, 0.1, 0.2])
-    return np.quantile(speed, [0.5, 0.8, 0.95])
+        return np.array([0.025, 0.05, 0.1, 0.2])
+    return np.quantile(speed, [0.25, 0.5, 0.8, 0.95])
 
 
 def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
@@ -298,10 +298,13 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
                 continue
             # The knee is observable only among the speeds the logs reach: its scale is the
             # 95th percentile of strut speed (a knee above it shapes under 5 % of the samples).
+            # Below the 25th percentile a steep low-speed slope is a force step at rest, dry
+            # friction's shape, which friction says with one parameter instead of a knee's
+            # two and a damping change: that bound is hard.
             q = _speed_quantiles(deflection, dt)
-            scale = float(q[2])
-            specs = (ParamSpec("knee_velocity", 0.1 * float(q[0]), 3.0 * scale, (float(q[0]), float(q[1])),
-                               "m/s"),
+            scale = float(q[3])
+            specs = (ParamSpec("knee_velocity", float(q[0]), 3.0 * scale, (float(q[1]), float(q[2])),
+                               "m/s", hard=(True, False)),
                      ParamSpec("high_speed_ratio", 0.02, 5.0, (0.5, 1.6), "-"))
         elif name == "coulomb_friction":
             scale = weight

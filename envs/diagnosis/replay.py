@@ -38,7 +38,8 @@ from ..config import Vehicle
 from ..physics import rhs_kernel
 from ..physics.effects import NONLINEAR_EFFECTS, Effects
 from ..physics.params import strut_damping_fields
-from ..sim.simulator import Simulator
+from ..sim.simulator import RK4_STABILITY, Simulator
+from ..sim.stiffness import stiffest_rate
 from .logs import MeasuredLog
 from .reconstruction import sampled_inputs
 from .variant import delayed_command
@@ -49,7 +50,7 @@ NONLINEAR_CACHE = 8
 """Nonlinear replays kept (oldest dropped first); the outputs of a cached replay are never
 modified (:meth:`.dataset.LogSet.predict_variant` maps copies)."""
 RK4_STEP_FACTOR = 6.0
-"""Replay RK4 step over the core's default one: its ``h |lambda|max <= 0.25`` becomes 1.5,
+"""Replay RK4 step over the core's stability rule: its ``h |lambda|max <= 0.25`` becomes 1.5,
 inside RK4's stability limit (2.78); the stiffest modes (friction stick, lag) decay fast."""
 MODAL_CONDITION_LIMIT = 1e6
 """Largest eigenvector condition number of the lifted map propagated mode by mode."""
@@ -90,15 +91,15 @@ def linear_part(vehicle: Vehicle) -> Vehicle:
 
 
 def rk4_step(vehicle: Vehicle) -> float:
-    """Longest RK4 step for a nonlinear vehicle [s]: ``RK4_STEP_FACTOR`` x the core's step.
+    """Longest RK4 step for a nonlinear vehicle [s]: ``h |lambda|max <= 0.25 RK4_STEP_FACTOR``.
 
-    The core sizes its step from the fastest mode (``h |lambda|max <= 0.25``, at most 1 ms); a
-    1 s control step shows that size undiluted by rounding to a log interval. A fit should
-    call this once with its stiffest parameters and keep the result, so the integration error
-    does not jump between evaluations of the objective.
+    ``lambda`` is the fastest eigenvalue of the model linearised in each regime of its laws
+    (:func:`~suspension_gym.envs.sim.stiffness.stiffest_rate`; the core's own quicker bound is
+    up to twice that and would double every replay's cost). A fit should call this once with
+    its stiffest parameters and keep the result, so the integration error does not jump
+    between evaluations of the objective.
     """
-    core = Simulator(vehicle.build(), 1.0, method="rk4")
-    return min(RK4_MAX_STEP, RK4_STEP_FACTOR * core.h)
+    return min(RK4_MAX_STEP, RK4_STEP_FACTOR * RK4_STABILITY / stiffest_rate(vehicle.build()))
 
 
 def _key(vehicle: Vehicle, gain: float, delay: float = 0.0, sampled: bool = False) -> str:
