@@ -20,6 +20,7 @@ import numpy as np
 
 from ..sim.contact import ContactModes
 from ..sim.simulator import SimState
+from . import step_kernel
 from .assembly import Assembly
 from .layout import Layout
 from .plant import LinearPlant, matmul_columns, road_reduction, trailing_split
@@ -80,6 +81,9 @@ class ContactPlant:
         self._cur = 0
         self.mode = np.zeros(n, dtype=np.int64)
         self._n_flight = 0
+        self.compiled = True
+        """Test the modes with the compiled :func:`.step_kernel.mode_check` where numba is installed."""
+        self._low, self._bad = np.empty(n), np.empty(n, dtype=np.int64)
         self._views()
 
     def _mode_rows(self, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -170,17 +174,23 @@ class ContactPlant:
                 else:
                     matmul_columns(self._M0, cur[:self.nin], out)
                 matmul_columns(self._C0, cur[:self._n_check_in], check)
-            low = check.min(axis=0) < 0.0  # a tyre off the road somewhere in the step
             if self._n_flight:
                 flying = np.flatnonzero(self.mode)
                 mode = self.mode[flying]
                 for m in np.unique(mode):
                     cols = flying[mode == m]
                     nxt[front:, cols] = self.M[m] @ cur[:self.nin, cols]
-                neg = (check[:, flying] < 0.0).reshape(self.modes.n_tires, self._points, -1)
-                want = self.modes.flags[mode].T[:, None, :]
-                low[flying] = (neg != want).any(axis=(0, 1))
-            bad = np.flatnonzero(low) if low.any() else None
+            if self.compiled and step_kernel.AVAILABLE:  # the same test in one pass
+                k = step_kernel.mode_check(check, self.mode, self.modes.flags, self._points, self._low,
+                                           self._bad)
+                bad = self._bad[:k].copy() if k else None
+            else:
+                low = check.min(axis=0) < 0.0  # a tyre off the road somewhere in the step
+                if self._n_flight:
+                    neg = (check[:, flying] < 0.0).reshape(self.modes.n_tires, self._points, -1)
+                    want = self.modes.flags[mode].T[:, None, :]
+                    low[flying] = (neg != want).any(axis=(0, 1))
+                bad = np.flatnonzero(low) if low.any() else None
             if bad is not None and bad.size:
                 self.fine(bad, cur, nxt)
         self.swap()

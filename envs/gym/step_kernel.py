@@ -146,8 +146,39 @@ def _finish(ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl
     return n_ended, n_hit
 
 
+def _mode_check(check, mode, flags, points, low, bad):
+    """Vehicles whose ``mu`` rows ``check`` (tyre-major, ``points`` a tyre) disagree with their
+    contact mode somewhere in the step (``mu < 0`` where a tyre of the mode is on the road, or
+    ``>= 0`` where it flies), into ``bad``; returns their number (``low``: work row)."""
+    n = check.shape[1]
+    first = check[0]
+    for v in range(n):
+        low[v] = first[v]
+    for r in range(1, check.shape[0]):
+        row = check[r]
+        for v in range(n):
+            x = row[v]
+            low[v] = x if x < low[v] else low[v]
+    k = 0
+    for v in range(n):
+        m = mode[v]
+        if m == 0:
+            wrong = low[v] < 0.0
+        else:
+            wrong = False
+            for t in range(flags.shape[1]):
+                for p in range(points):
+                    if (check[t * points + p, v] < 0.0) != flags[m, t]:
+                        wrong = True
+        if wrong:
+            bad[k] = v
+            k += 1
+    return k
+
+
 if AVAILABLE:
     in_range = njit(cache=True)(_in_range)
     finish = njit(cache=True)(_finish)
+    mode_check = njit(cache=True)(_mode_check)
 else:
-    in_range = finish = None
+    in_range = finish = mode_check = None

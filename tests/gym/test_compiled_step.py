@@ -31,6 +31,8 @@ def _pair(env_id, kwargs, n):
                              termination={"travel_limit": 0.06}, episode_length=0.7, **kwargs)
                 for _ in range(2)]
     envs[1].unwrapped.core.compiled = False
+    if hasattr(envs[1].unwrapped.core.plant, "compiled"):  # the contact plant's mode test
+        envs[1].unwrapped.core.plant.compiled = False
     return envs
 
 
@@ -143,3 +145,21 @@ def test_bank_draw_is_the_scalar_draws(rng):
             assert draw.obstacle is None
         assert a.random() == b.random()  # the streams go on alike
     assert seen == set(cfg.obstacle_types)
+
+
+def test_mode_check_is_the_numpy_test(rng):
+    """The compiled contact-mode test picks the vehicles the numpy test picks: in mode 0 any
+    ``mu < 0``; in a flight mode any disagreement of ``mu < 0`` with the tyre's flag."""
+    n_tires, points, n = 2, 5, 300
+    flags = np.array([[bool(m >> t & 1) for t in range(n_tires)] for m in range(2 ** n_tires)])
+    mode = rng.integers(0, 4, n)
+    mode[rng.random(n) < 0.5] = 0
+    check = rng.normal(0.5, 0.5, (n_tires * points, n))
+    check[:, mode == 3] = -np.abs(check[:, mode == 3])  # most of these agree (both tyres fly)
+    bad = np.empty(n, dtype=np.int64)
+    k = step_kernel.mode_check(check, mode, flags, points, np.empty(n), bad)
+    neg = (check < 0.0).reshape(n_tires, points, n)
+    want = flags[mode].T[:, None, :]
+    expect = np.flatnonzero(np.where(mode == 0, check.min(axis=0) < 0.0, (neg != want).any(axis=(0, 1))))
+    np.testing.assert_array_equal(bad[:k], expect)
+    assert 0 < k < n
