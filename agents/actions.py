@@ -32,6 +32,12 @@ MPC (:mod:`.mpc`: force, slew and travel limits, 0.2 s horizon) of that car, the
 classical controller of the limits task; the untrained agent *is* that MPC. Both need the
 full state and the delivered force (``actuator_force``) in the observation.
 
+``noisy_preview_residual``: the output is added to the action of ``noisy-preview``
+(:class:`~.preview_noise.NoisyPreviewPolicy`), the best memoryless linear controller on the
+preview task's noisy, late sensor, designed on the env the head is built for. The output
+layer starts at zero, so the untrained agent *is* that controller. It needs the full state
+and the previews ``(dt, ..., T)`` in the observation (the preview task's defaults: 0.25 s).
+
 The transform belongs to the agent (its action head), not to the environment: baselines keep
 driving the env with absolute commands, and a saved agent applies it by itself at
 evaluation (:class:`~.learned.SB3Policy`).
@@ -47,9 +53,13 @@ import numpy as np
 
 from . import envtools
 
-ACTION_MODES = ("absolute", "increment", "lqr_residual", "passive_residual", "passive_mpc_residual")
+ACTION_MODES = ("absolute", "increment", "lqr_residual", "passive_residual", "passive_mpc_residual",
+                "noisy_preview_residual")
 PASSIVE_BASE_MODES = ("passive_residual", "passive_mpc_residual")
 """Modes whose car carries the task's optimised passive damper (:func:`passive_base`)."""
+ZERO_START_MODES = (*PASSIVE_BASE_MODES, "noisy_preview_residual")
+"""Modes whose network output layer starts at zero (:func:`zero_residual`): the untrained agent
+is its base."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -110,6 +120,26 @@ class MPCResidualAction:
 
     def __call__(self, action: np.ndarray, raw_obs: np.ndarray) -> np.ndarray:
         base = self.mpc.act(np.asarray(raw_obs, dtype=np.float64))
+        return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
+
+
+class NoisyPreviewResidualAction:
+    """``env action = clip(noisy_preview(obs) + scale * a, -1, 1)`` (:mod:`.preview_noise`)."""
+
+    def __init__(self, env: Any, scale: float = 1.0) -> None:
+        from .preview_noise import NoisyPreviewPolicy
+
+        options = envtools.core_of(env).options
+        if not options.preview_times:
+            raise ValueError("action: noisy_preview_residual needs the previews in the observation "
+                             "(preview_times: (dt, ..., T))")
+        self.base = NoisyPreviewPolicy(max(options.preview_times), float(options.dt),
+                                       name="noisy-preview-base")
+        self.base.reset(env)
+        self.scale = float(scale)
+
+    def __call__(self, action: np.ndarray, raw_obs: np.ndarray) -> np.ndarray:
+        base = self.base.act(np.asarray(raw_obs, dtype=np.float64))
         return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
 
 
@@ -185,11 +215,13 @@ def action_transform(mode: str | None, env: Any, residual_scale: float | None = 
         return PassiveResidualAction(scale)
     env = _suspension_env(env)
     core = envtools.core_of(env)
-    if mode in ("lqr_residual", "passive_mpc_residual"):
+    if mode in ("lqr_residual", "passive_mpc_residual", "noisy_preview_residual"):
         if not core.options.full_state:
             raise ValueError(f"action: {mode} needs the full state in the observation "
                              "(full_state: true)")
-        return (LQRResidualAction if mode == "lqr_residual" else MPCResidualAction)(env, scale)
+        head = {"lqr_residual": LQRResidualAction, "passive_mpc_residual": MPCResidualAction,
+                "noisy_preview_residual": NoisyPreviewResidualAction}[mode]
+        return head(env, scale)
     names = list(core.layout.obs_names)
     index = np.array([i for i, n in enumerate(names) if n.startswith("actuator_force")], dtype=int)
     if index.size != core.na:

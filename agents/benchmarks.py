@@ -28,6 +28,9 @@ comfort       0.1, effort 0.3 (comfort-weighted)             default task's rewa
 preview_      the same on the ideal preview sensor           the same
 comfort_      (preview_sensor {})
 ideal
+preview_      preview_comfort as a residual                  the same; against its base
+comfort_      on noisy-preview (default sensor)              (paired interval)
+residual
 ============  =============================================  ==============================
 
 The preview experiments also score ``noisy-preview`` (:mod:`.preview_noise`): the best
@@ -64,6 +67,7 @@ EXPERIMENTS: dict[str, str] = {
     "preview": "suspension_gym/QuarterCarPreview-v0",
     "preview_comfort": "QuarterCarPreview-v0-comfort",
     "preview_comfort_ideal": "QuarterCarPreview-v0-comfort-ideal",
+    "preview_comfort_residual": "QuarterCarPreview-v0-comfort-residual",
 }
 """Experiment name -> key in configs/agents/sac.yaml."""
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
@@ -75,6 +79,8 @@ DEFAULT_REWARD_PASSIVE = "optimised-passive-default-reward"
 """The damper that minimises the reward of the task's defaults (``reward`` keyword left out):
 the comparator of an experiment whose reward is weighted differently, since its own
 ``optimised-passive`` is the optimum of its own weights."""
+RESIDUAL_BASE = "residual-base"
+"""A residual agent's base controller, scored on the agent's observations (paired with it)."""
 METRICS = ("a_w_rms", "tire_load_ratio_rms", "max_travel", "actuator_rms_force", "mtvv")
 
 
@@ -135,6 +141,12 @@ def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 
         from .preview_noise import NoisyPreviewPolicy
 
         policies.append(NoisyPreviewPolicy())  # what a linear actor on this sensor can do
+        if hp.get("action") == "noisy_preview_residual":
+            # The residual agent's base on the agent's own observation set: the sensor noise is
+            # drawn per observed element, so only then do both see the same noise (paired).
+            base = NoisyPreviewPolicy(name=RESIDUAL_BASE)
+            base.env_kwargs = {**base.env_kwargs, **kwargs}
+            policies.append(base)
     record: dict[str, Any] = {"env_id": env_id, "env_kwargs": task_kwargs, "n_test": n_test, "policies": {}}
     if (run_dir / "model.zip").is_file():
         for label, file in (("agent", None), ("agent-best", "best_model.zip")):
@@ -226,6 +238,19 @@ def _paired(rec: dict, a: str, b: str) -> dict[str, float] | None:
     return mean_ci(np.subtract(ea, eb))
 
 
+def _gain_share_ci(rec: dict, agent: str, bound: str, key: str, n_boot: int = 10_000) -> dict[str, float]:
+    """95 % paired bootstrap interval of ``agent``'s share of ``bound``'s mean reward gain over
+    passive: the test episodes resampled together for the three policies (seeded, reproducible)."""
+    eps = [rec["policies"].get(p, {}).get("episode_rewards") for p in (agent, bound, "passive")]
+    if not all(eps) or len({len(e) for e in eps}) != 1:
+        return {}
+    a, b, p = (np.asarray(e, dtype=float) for e in eps)
+    idx = np.random.default_rng(0).integers(0, a.size, size=(n_boot, a.size))
+    share = (a[idx].mean(1) - p[idx].mean(1)) / (b[idx].mean(1) - p[idx].mean(1))
+    lo, hi = np.percentile(share, [2.5, 97.5])
+    return {f"{key}_ci_low": float(lo), f"{key}_ci_high": float(hi)}
+
+
 def claims(name: str, rec: dict) -> dict[str, Any]:
     """The claims of the module docstring's table for one experiment (NaN where a policy is missing)."""
     out: dict[str, Any] = {}
@@ -243,10 +268,17 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
             if "noisy-preview" in r:
                 noisy_gain = r["noisy-preview"] - r["passive"]
                 c["noisy_preview_gain_recovered"] = (r[agent] - r["passive"]) / noisy_gain
+                c.update(_gain_share_ci(rec, agent, "noisy-preview", "noisy_preview_gain_recovered"))
+            c.update(_gain_share_ci(rec, agent, "lqr-preview", "lqr_preview_gain_recovered"))
             paired_preview = _paired(rec, agent, "lqr-preview")
             if paired_preview is not None:
                 c["reward_minus_lqr_preview_ci_low"] = paired_preview["ci_low"]
                 c["reward_minus_lqr_preview_ci_high"] = paired_preview["ci_high"]
+        paired_base = _paired(rec, agent, RESIDUAL_BASE)
+        if paired_base is not None:  # what learning adds to the residual's base
+            c["reward_minus_residual_base"] = paired_base["mean"]
+            c["reward_minus_residual_base_ci_low"] = paired_base["ci_low"]
+            c["reward_minus_residual_base_ci_high"] = paired_base["ci_high"]
         paired = _paired(rec, agent, "lqr")
         if paired is not None:
             # Same test episodes for both: the per-episode difference removes the road-to-road

@@ -143,6 +143,34 @@ def design_noisy_preview(env: Any, road_intensity: float | None = None) -> Noisy
     return NoisyPreviewDesign(K_state, theta[None, model.n:], min(res.fun, start_cost), start_cost, rms)
 
 
+_DESIGNS: dict[tuple, NoisyPreviewDesign] = {}
+_MAX_DESIGNS = 16
+
+
+def _design_key(env: Any, q: float) -> tuple:
+    """Everything :class:`_Model` reads from ``env``, hashable (the system's matrices as bytes)."""
+    core, task = envtools.core_of(env), envtools.task_of(env)
+    objective, system, sensor = env_objective(env), task.system, core.options.preview_sensor
+    return (float(core.options.dt), float(sensor.height_noise), float(sensor.latency),
+            tuple(core.layout.obs_names), tuple(objective.outputs.items()), tuple(objective.effort),
+            system.states, system.inputs, system.outputs,
+            *(np.ascontiguousarray(m, dtype=np.float64).tobytes()
+              for m in (system.A, system.B, system.C, system.D)),
+            tuple(core.asm.corners), tuple(core.asm.comfort_outputs), float(q))
+
+
+def cached_noisy_preview(env: Any) -> NoisyPreviewDesign:
+    """:func:`design_noisy_preview` at :func:`design_intensity`, designed once per configuration
+    (an L-BFGS run of ~10 s: residual agents on this controller rebuild it at every reset)."""
+    q = design_intensity(env)
+    key = _design_key(env, q)
+    if key not in _DESIGNS:
+        if len(_DESIGNS) >= _MAX_DESIGNS:
+            _DESIGNS.pop(next(iter(_DESIGNS)))
+        _DESIGNS[key] = design_noisy_preview(env, q)
+    return _DESIGNS[key]
+
+
 class NoisyPreviewPolicy(LQRPreviewPolicy):
     """:func:`design_noisy_preview` of the env it is reset on, clipped like ``lqr-preview``:
     it reads the preview as the sensor delivers it (no realignment), ``horizon`` [s] being
@@ -155,7 +183,7 @@ class NoisyPreviewPolicy(LQRPreviewPolicy):
         key = self._key
         super()._bind(env)
         if self._key != key or not hasattr(self, "noisy"):
-            self.noisy = design_noisy_preview(env)
+            self.noisy = cached_noisy_preview(env)
             steps = self.noisy.K_preview.shape[1]
             self.design = PreviewDesign(self.noisy.K_state, self.noisy.K_preview, self.dt, steps,
                                         self.noisy.cost, float("nan"))

@@ -36,6 +36,7 @@ import numpy as np
 from ..envs.io import write_atomic, write_json_atomic, write_text_atomic
 from .actions import (
     PASSIVE_BASE_MODES,
+    ZERO_START_MODES,
     action_transform,
     check_mode,
     passive_base,
@@ -212,8 +213,8 @@ class Trainer:
             kw["action_noise"] = noise
         self.model = cls(self.hp.get("policy", "MlpPolicy"), self.venv, seed=self.seed, device="cpu",
                          verbose=0, **kw)
-        if self.action_mode in PASSIVE_BASE_MODES:
-            zero_residual(self.model)  # the untrained agent is its base (damper, MPC)
+        if self.action_mode in ZERO_START_MODES:
+            zero_residual(self.model)  # the untrained agent is its base (damper, MPC, noisy-preview)
         self.model.set_logger(self._logger())
 
     def _bind_base_damper(self, resume: bool) -> None:

@@ -359,3 +359,42 @@ QuarterCarPreview-v0-comfort-ideal:
   eval_freq: 2500
   eval_episodes: 16
   checkpoint_freq: 50000
+
+# The comfort-weighted agent on the default sensor as a residual on noisy-preview
+# (action: noisy_preview_residual, agents/actions.py): the best memoryless linear gain for the
+# sensor (agents/preview_noise.py), which the plain agent above reaches only 90 % of. The
+# output layer starts at zero, so the untrained agent is that controller; residual_scale 0.1
+# bounds the residual to +-150 N (the base's RMS force is ~440 N). Residual recipe of the
+# limits agent: the critic alone for the first 15k steps (critic_burn_in), observation
+# statistics frozen after the 5k warm-up, learning rate lin_1e-4, [64, 64] actor.
+QuarterCarPreview-v0-comfort-residual:
+  env: suspension_gym/QuarterCarPreview-v0
+  n_timesteps: 50000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  normalize_until: 5000
+  action: noisy_preview_residual
+  residual_scale: 0.1
+  critic_burn_in: 15000
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    full_state: true
+    reward: {road_holding: 0.1, effort: 0.3}
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+  learning_rate: lin_0.0001
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  ent_coef: auto_0.01
+  target_entropy: -3.0
+  policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
+  eval_freq: 2500
+  eval_episodes: 16
+  checkpoint_freq: 10000

@@ -153,3 +153,66 @@ def test_passive_mpc_residual_at_zero_output_is_the_mpc_on_the_optimised_damper(
     np.testing.assert_array_equal(got.reward, ref.reward)
     # The MPC on the task's own damper is another controller.
     assert rollout(ENV, MPCPolicy(), seeds, task).reward[0] != ref.reward[0]
+
+
+PREVIEW = {"full_state": True, "preview_times": tuple(round(0.01 * k, 2) for k in range(1, 7)),
+           "preview_sensor": {"height_noise": 0.002, "latency": 0.02}}
+
+
+def test_noisy_preview_residual_head_is_noisy_preview_at_zero_output():
+    from suspension_gym.agents.preview import LQRPreviewPolicy
+    from suspension_gym.agents.preview_noise import NoisyPreviewPolicy
+
+    with pytest.raises(ValueError, match="full_state"):
+        action_transform("noisy_preview_residual", make_env(ENV, 2, preview_times=PREVIEW["preview_times"]))
+    with pytest.raises(ValueError, match="preview_times"):
+        action_transform("noisy_preview_residual", make_env(ENV, 2, full_state=True))
+    env = make_env(ENV, 3, **PREVIEW)
+    obs, _ = env.reset(seed=1)
+    for _ in range(30):
+        obs, *_ = env.step(np.zeros((3, 1), dtype=np.float32))
+    head = action_transform("noisy_preview_residual", env, residual_scale=0.2)
+    base = NoisyPreviewPolicy(horizon=0.06)
+    base.reset(env)
+    np.testing.assert_array_equal(head(np.zeros((3, 1)), obs), base.act(obs))
+    np.testing.assert_allclose(head(np.full((3, 1), 0.25), obs), np.clip(base.act(obs) + 0.05, -1, 1),
+                               rtol=1e-6)
+    # The base is the sensor-aware gain over the env's whole preview span, not the ideal design.
+    ideal = LQRPreviewPolicy(horizon=0.06)
+    ideal.reset(env)
+    assert not np.allclose(base.act(obs), ideal.act(obs), rtol=1e-3)
+
+
+def test_noisy_preview_residual_agent_is_its_base_in_training_and_after_loading(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from suspension_gym.agents.catalog import task_kwargs
+    from suspension_gym.agents.learned import load_agent
+    from suspension_gym.agents.preview_noise import NoisyPreviewPolicy
+    from suspension_gym.agents.rollout import rollout
+    from suspension_gym.agents.training import Trainer, resolve_config
+
+    hp = resolve_config("sac", "suspension_gym/QuarterCarPreview-v0",
+                        key="QuarterCarPreview-v0-comfort-residual",
+                        overrides={"n_timesteps": 200, "n_envs": 2})
+    assert hp["action"] == "noisy_preview_residual"
+    # The shipped entry's reward on a short preview and one-second episodes (a fast design).
+    hp["env_kwargs"] = {**hp["env_kwargs"], **PREVIEW, "episode_length": 1.0}
+    hp.update({"eval_freq": 0, "checkpoint_freq": 0, "learning_starts": 100, "buffer_size": 1000,
+               "batch_size": 32})
+    trainer = Trainer("sac", hp, tmp_path / "run", progress=False)
+    trainer.setup()
+    # Zero output on the training env's own (normalised) observations: the agent acts as its base.
+    np.testing.assert_array_equal(trainer.model.predict(trainer.venv.reset(), deterministic=True)[0], 0.0)
+    trainer.save()
+    trainer.write_config()
+    agent = load_agent(tmp_path / "run")
+    assert agent.action_mode == "noisy_preview_residual" and agent.residual_scale == 0.1
+    task = task_kwargs(hp["env_kwargs"])
+    seeds = [8_000_000, 8_000_001]
+    base = NoisyPreviewPolicy(horizon=0.06)
+    base.env_kwargs = {**base.env_kwargs, **trainer.agent_kwargs}  # the agent's observation set
+    ref = rollout("suspension_gym/QuarterCarPreview-v0", base, seeds, task)
+    for policy in (trainer.policy(), agent):
+        got = rollout("suspension_gym/QuarterCarPreview-v0", policy, seeds, task)
+        np.testing.assert_array_equal(got.reward, ref.reward)
+        np.testing.assert_array_equal(got.metrics["a_w_rms"], ref.metrics["a_w_rms"])

@@ -103,6 +103,27 @@ def test_preview_claim_is_the_share_of_the_preview_lqr_gain():
         {p: 1 for p in ("passive", "lqr", "agent")}))["agent"]
 
 
+def test_residual_claims_pair_the_agent_with_its_base_and_bootstrap_the_gain_share():
+    names = ("passive", "lqr", "lqr-preview", "noisy-preview", benchmarks.RESIDUAL_BASE, "agent")
+    rec = _record(dict(zip(names, (-600.0, -320.0, -250.0, -220.0, -220.0, -215.0))),
+                  {p: 1.0 for p in names}, {p: 0.3 for p in names})
+    road = np.linspace(-1.0, 1.0, 16)
+    ep = {"passive": -600.0 + 300.0 * road, "lqr-preview": -250.0 + 100.0 * road,
+          benchmarks.RESIDUAL_BASE: -220.0 + 90.0 * road}
+    ep["agent"] = ep[benchmarks.RESIDUAL_BASE] + 5.0 + 0.5 * np.cos(7 * road)  # 5 better on each road
+    for k, v in ep.items():
+        rec["policies"][k]["episode_rewards"] = v.tolist()
+    c = benchmarks.claims("preview_comfort_residual", rec)["agent"]
+    assert 4.0 < c["reward_minus_residual_base_ci_low"] < 5.0 < c["reward_minus_residual_base_ci_high"] < 6.0
+    share = (-215.0 + 600.0) / (-250.0 + 600.0)
+    assert c["lqr_preview_gain_recovered"] == pytest.approx(share, rel=1e-3)
+    assert c["lqr_preview_gain_recovered_ci_low"] < share < c["lqr_preview_gain_recovered_ci_high"]
+    assert c["lqr_preview_gain_recovered_ci_high"] - c["lqr_preview_gain_recovered_ci_low"] < 0.2
+    assert "noisy_preview_gain_recovered_ci_low" not in c  # no episodes of noisy-preview
+    del rec["policies"][benchmarks.RESIDUAL_BASE]
+    assert "reward_minus_residual_base" not in benchmarks.claims("preview_comfort", rec)["agent"]
+
+
 def test_preview_sensitivity_shares_are_of_the_ideal_sensors_gain():
     from suspension_gym.agents import preview_sensitivity as ps
 

@@ -60,3 +60,24 @@ def test_it_beats_the_ideal_design_on_the_noisy_sensor_in_simulation():
         noisy = rollout(ENV, NoisyPreviewPolicy(horizon=0.06), seeds, kwargs).reward
         ideal = rollout(ENV, LQRPreviewPolicy(horizon=0.06), seeds, kwargs).reward
     assert np.mean(noisy) > np.mean(ideal)
+
+
+def test_the_design_is_made_once_per_configuration(monkeypatch):
+    from suspension_gym.agents import preview_noise
+
+    calls = []
+    real = preview_noise.design_noisy_preview
+    monkeypatch.setattr(preview_noise, "design_noisy_preview",
+                        lambda env, q=None: calls.append(q) or real(env, q))
+    monkeypatch.setattr(preview_noise, "_DESIGNS", {})
+    policies = []
+    for sensor, reward in (({"height_noise": 0.002}, None), ({"height_noise": 0.002}, None),
+                           ({"height_noise": 0.004}, None), ({"height_noise": 0.002}, {"road_holding": 0.1})):
+        env = envtools.make_env(ENV, 1, full_state=True, preview_times=TIMES, preview_sensor=sensor,
+                                **({"reward": reward} if reward else {}))
+        policies.append(NoisyPreviewPolicy(horizon=0.06))
+        policies[-1].reset(env)
+    assert len(calls) == 3  # the same sensor and reward on a second env: the first design
+    assert policies[1].noisy is policies[0].noisy
+    assert not np.allclose(policies[2].noisy.K_preview, policies[0].noisy.K_preview)
+    assert not np.allclose(policies[3].noisy.K_preview, policies[0].noisy.K_preview)
