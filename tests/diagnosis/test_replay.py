@@ -76,7 +76,7 @@ def test_segmented_matches_sequential(nominal, inputs, effect):
     vehicle = nominal.with_effects({effect: EFFECTS[effect]})
     rep = Replayer([_log(nominal, inputs)])  # the defaults every diagnosis uses
     h = rk4_step(vehicle)
-    seq, seg = rep.run(vehicle, mode="sequential", max_step=h), rep.run(vehicle, max_step=h)
+    seq, seg = rep.run(vehicle, mode="sequential", max_step=h), rep.run(vehicle, mode="segmented", max_step=h)
     for c in ("body_acc", "wheel_acc", "susp_defl"):
         assert _nrmse(seq.channel(0, c), seg.channel(0, c)) < 2e-3
 
