@@ -4,10 +4,14 @@ LQR lose their gain as the road-preview sensor gets worse.
 Every row drives ``QuarterCarPreview-v0`` (its defaults: ISO B/C roads at 10-30 m/s, random
 obstacles) with one preview sensor (height noise, distance error, latency) on the same
 held-out test episodes (reset seeds from :data:`~.training.TEST_SEED`), and scores the
-passive car, the preview LQR (which knows its sensor's latency and realigns the old preview)
-and the shipped preview agent, trained on the default sensor only. Reported: mean reward
-with its 95 % interval, and each controller's share of the reward gain over passive that the
-preview LQR reaches with an ideal sensor (no noise, no error, no latency).
+passive car, the preview LQR (which knows its sensor's latency and realigns the old preview),
+``noisy-preview`` (the best memoryless linear gain for the row's sensor: knows its noise and
+latency) and a preview agent trained on the default sensor only (``--agent``; default the
+shipped ``preview``). The task is the agent's own (its ``env_kwargs`` other than what it
+observes, e.g. a reweighted reward); a residual agent on ``noisy-preview`` carries its base,
+which is designed for each row's sensor. Reported: mean reward with its 95 % interval, and
+each controller's share of the reward gain over passive that the preview LQR reaches with an
+ideal sensor (no noise, no error, no latency).
 
 Writes ``--out/preview_sensitivity.json`` and ``.md`` atomically.
 """
@@ -38,19 +42,21 @@ def run(agent_dir: Path | None, n_test: int, sensors: dict[str, dict[str, float]
     from tqdm import tqdm
 
     from .benchmarks import score
-    from .catalog import make_policies, models_dir
+    from .catalog import make_policies, models_dir, task_kwargs
     from .learned import load_agent
+    from .preview_noise import NoisyPreviewPolicy
 
     agent_dir = agent_dir or models_dir() / ENV_ID.split("/")[-1] / "preview"
     agent = load_agent(agent_dir, name="agent")
+    task = {k: v for k, v in task_kwargs(agent.env_kwargs).items() if k != "preview_sensor"}
     rows: dict[str, Any] = {}
     for label, sensor in tqdm(sensors.items(), disable=not progress, desc="preview sensors"):
-        kwargs = {"preview_sensor": dict(sensor)}
-        policies = [*make_policies("passive,lqr-preview", ENV_ID, kwargs), agent]
+        kwargs = {**task, "preview_sensor": dict(sensor)}
+        policies = [*make_policies("passive,lqr-preview", ENV_ID, kwargs), NoisyPreviewPolicy(), agent]
         rows[label] = {"sensor": sensor,
                        "policies": {p.name: _brief(score(ENV_ID, p, kwargs, n_test)) for p in policies}}
     add_shares(rows)
-    return {"env_id": ENV_ID, "n_test": n_test, "agent": str(agent_dir), "rows": rows}
+    return {"env_id": ENV_ID, "task": task, "n_test": n_test, "agent": str(agent_dir), "rows": rows}
 
 
 def add_shares(rows: dict[str, Any]) -> None:
@@ -68,13 +74,18 @@ def _brief(s: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in s.items() if k in ("reward", "a_w_rms", "tire_load_ratio_rms", "terminated")}
 
 
+COLUMNS = ("passive", "lqr-preview", "noisy-preview", "agent")
+
+
 def markdown(res: dict[str, Any]) -> str:
-    lines = [f"# Preview sensor sensitivity ({res['env_id']}, {res['n_test']} held-out episodes)", "",
+    names = [n for n in COLUMNS if n in next(iter(res["rows"].values()))["policies"]]
+    lines = [f"# Preview sensor sensitivity ({res['env_id']} {res.get('task') or ''}, "
+             f"{res['n_test']} held-out episodes)", "",
              "Mean reward ± 95 % half-width (share of the ideal-sensor preview LQR's gain over passive).", "",
-             "| preview sensor | passive | lqr-preview | agent |", "|---|---|---|---|"]
+             "| preview sensor | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
     for label, row in res["rows"].items():
         cells = []
-        for name in ("passive", "lqr-preview", "agent"):
+        for name in names:
             s = row["policies"][name]
             r = s["reward"]
             half = 0.5 * (r["ci_high"] - r["ci_low"])
@@ -89,7 +100,8 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     parser.add_argument("--agent", type=Path, default=None,
-                        help="run directory of the agent (default: the shipped preview agent)")
+                        help="run directory of the agent, whose task is scored (default: the shipped "
+                             "preview agent)")
     parser.add_argument("--test-episodes", type=int, default=32)
     parser.add_argument("--out", type=Path, default=Path("preview_sensitivity"))
     args = parser.parse_args(argv)

@@ -363,10 +363,18 @@ QuarterCarPreview-v0-comfort-ideal:
 # The comfort-weighted agent on the default sensor as a residual on noisy-preview
 # (action: noisy_preview_residual, agents/actions.py): the best memoryless linear gain for the
 # sensor (agents/preview_noise.py), which the plain agent above reaches only 90 % of. The
-# output layer starts at zero, so the untrained agent is that controller; residual_scale 0.1
-# bounds the residual to +-150 N (the base's RMS force is ~440 N). Residual recipe of the
-# limits agent: the critic alone for the first 15k steps (critic_burn_in), observation
-# statistics frozen after the 5k warm-up, learning rate lin_1e-4, [64, 64] actor.
+# output layer starts at zero, so the untrained agent is that controller; residual_scale 0.03
+# bounds the residual to +-45 N (the base's RMS force is ~440 N). Residual recipe of the
+# limits agent: the critic alone for the first 20k steps (critic_burn_in), observation
+# statistics frozen after the 5k warm-up, [64, 64] actor; learning rate lin_3e-5.
+# Learning adds nothing here: from the first actor updates after the burn-in every run moved
+# to lower a_w and higher tyre load and a lower validation reward (16 episodes; base -220.5):
+# residual_scale 0.1, lin_1e-4, burn-in 15k: -316 at 17.5k, -302 at 50k (tyre-load ratio
+# 0.283 -> 0.419); this entry: -220.9 at 22.5k, -232.5 at 50k (0.283 -> 0.329). The best
+# evaluation, the one shipped, is the untrained residual, i.e. noisy-preview itself. The base
+# is already the cost-optimal memoryless linear gain of the model (a gain scheduled on road
+# class and speed would lower its predicted mean cost by 0.3 %); what it lacks is memory (each
+# road point is measured some 25 times on its way in), which a memoryless actor cannot add.
 QuarterCarPreview-v0-comfort-residual:
   env: suspension_gym/QuarterCarPreview-v0
   n_timesteps: 50000
@@ -375,8 +383,8 @@ QuarterCarPreview-v0-comfort-residual:
   normalize: {norm_obs: true, norm_reward: false}
   normalize_until: 5000
   action: noisy_preview_residual
-  residual_scale: 0.1
-  critic_burn_in: 15000
+  residual_scale: 0.03
+  critic_burn_in: 20000
   env_kwargs:
     observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
     full_state: true
@@ -384,7 +392,7 @@ QuarterCarPreview-v0-comfort-residual:
   train_env_kwargs:
     termination: {travel: penalize}
     reward: {travel: 10.0}
-  learning_rate: lin_0.0001
+  learning_rate: lin_0.00003
   buffer_size: 100000
   batch_size: 256
   gamma: 0.98

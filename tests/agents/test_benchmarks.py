@@ -140,6 +140,33 @@ def test_preview_sensitivity_shares_are_of_the_ideal_sensors_gain():
     assert "| noisy | -900.0 ±1.0 | -700.0 ±1.0 (33.3 %) | -550.0 ±1.0 (58.3 %) |" in text
 
 
+def test_preview_sensitivity_scores_the_agents_own_task_and_noisy_preview(monkeypatch, tmp_path):
+    from types import SimpleNamespace
+
+    from suspension_gym.agents import learned
+    from suspension_gym.agents import preview_sensitivity as ps
+
+    agent = SimpleNamespace(name="agent", env_kwargs={
+        "observations": ["body_acc"], "full_state": True, "reward": {"road_holding": 0.1},
+        "preview_sensor": {"height_noise": 0.002}})
+
+    seen = []
+
+    def score(env_id, policy, kwargs, n):
+        seen.append((policy.name, kwargs))
+        return {"reward": _stat(-2.0 if policy.name == "passive" else -1.0)}
+
+    monkeypatch.setattr(learned, "load_agent", lambda path, name=None: agent)
+    monkeypatch.setattr(benchmarks, "score", score)
+    sensors = {"ideal": {"height_noise": 0.0}, "noisy": {"height_noise": 0.005}}
+    res = ps.run(tmp_path, 2, sensors=sensors)
+    assert [n for n, _ in seen] == ["passive", "lqr-preview", "noisy-preview", "agent"] * 2
+    # Every policy on the agent's reward; the row's sensor replaces the agent's training sensor.
+    assert [k for _, k in seen] == [{"reward": {"road_holding": 0.1}, "preview_sensor": sensors[r]}
+                                    for r in sensors for _ in range(4)]
+    assert "| preview sensor | passive | lqr-preview | noisy-preview | agent |" in ps.markdown(res)
+
+
 def test_preview_sensitivity_needs_two_episodes_for_an_interval(tmp_path, capsys):
     from suspension_gym.agents import preview_sensitivity as ps
 
