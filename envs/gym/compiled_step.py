@@ -1,8 +1,9 @@
 """``CompiledStep``: a batch's step through the compiled kernel (:mod:`.step_kernel`).
 
-Holds the kernel's constant operands, taken from the core once: the plant's own maps (one per
-contact mode), the layout's rows, the task's term weights and penalties, the running sums'
-rows; and the per-step buffers. Views of the core's arrays are taken at every step, never
+The plant steps as in the numpy path (its own product and, for the contact plant, its mode
+changes); the kernel does the rest. This holds the kernel's constant operands, taken from the
+core once: the layout's rows, the task's term weights, penalties and rules, the running sums'
+rows, and a work buffer. Views of the core's arrays are taken at every step, never
 kept (a pickled core would copy a kept view apart from its array).
 """
 

@@ -1,21 +1,20 @@
-"""Compiled batch step: plant, reward, termination, running sums and observation in one pass.
+"""Compiled batch step after the plant: reward, termination, records, running sums, observation.
 
-:meth:`~.core.BatchedSuspension.step` on a batch is a dozen numpy passes over every vehicle's
-rows (the lifted product, the travel clamp, the squares and term weights, the limit maxima,
-the record and running-sum updates, the observation clip and cast), each a trip through
-memory for a few operations. On the exact plants (:class:`~.plant.LinearPlant` and the
-per-mode maps of :class:`~.contact_plant.ContactPlant`) this kernel makes them one pass per
-block of :data:`BLOCK` vehicles, while their rows are in the cache: the product with the
-plant's own map (the dynamics are not written again here, only read), then per vehicle the
-same reward, termination and running-sum arithmetic as the numpy path, writing into
-preallocated buffers. A contact vehicle whose switching rows disagree with its mode is left
-to the plant's own mode-locating step (:meth:`~.contact_plant.ContactPlant.fine`) and then
-finished by :func:`finish`, as in the numpy path.
-
-The sums of the products run in another order than BLAS's, so the outputs agree with the
-numpy path to rounding (about 1e-15 relative, tested to 1e-12); everything after the product
-is the same operation on the same operands. Without numba (``pip install suspension-gym[fast]``)
-the numpy path runs.
+After the plant's product (:class:`~.plant.LinearPlant`, or the per-mode maps and located mode
+changes of :class:`~.contact_plant.ContactPlant`: the dynamics stay there, in BLAS, written
+once), :meth:`~.core.BatchedSuspension.step` on a batch is a dozen numpy passes over every
+vehicle's output rows (the travel clamp, the squares and term weights, the limit maxima, the
+penalties and flags, the record and running-sum updates, the observation clip and cast), each
+a trip through memory for a few operations. :func:`finish` makes them one pass per block of
+:data:`BLOCK` vehicles, while the block's rows are in the cache, writing into preallocated
+buffers: the same operations on the same operands as the numpy path, except that the term
+weights' sums run in another order than BLAS's (the rewards agree to rounding, a few
+1e-16 relative; tested to 1e-12). The loops run over contiguous row slices of a block, which
+the compiler vectorises (indexing whole rows at an offset was 2.6x slower). A product in the
+kernel as well was slower than BLAS on this machine (8x in blocks of 16 vehicles, 1.8x
+vectorised over all of them), so it is not here. :func:`mode_check` is the contact plant's
+test of its switching rows against each vehicle's mode. Without numba (``pip install
+suspension-gym[fast]``) the numpy path runs.
 """
 
 from __future__ import annotations
