@@ -82,6 +82,8 @@ the comparator of an experiment whose reward is weighted differently, since its 
 RESIDUAL_BASE = "residual-base"
 """A residual agent's base controller, scored on the agent's observations (paired with it)."""
 METRICS = ("a_w_rms", "tire_load_ratio_rms", "max_travel", "actuator_rms_force", "mtvv")
+EPISODE_METRICS = ("a_w_rms", "tire_load_ratio_rms")
+"""Metrics kept per episode (paired intervals of the a_w and tyre-load claims)."""
 
 
 def _test_seeds(n: int) -> list[int]:
@@ -97,7 +99,8 @@ def score(env_id: str, policy, env_kwargs: dict, n: int) -> dict[str, Any]:
 
     res = rollout(env_id, policy, _test_seeds(n), env_kwargs)
     out = {"reward": mean_ci(res.reward), "terminated": float(np.mean(res.terminated)),
-           "episode_rewards": [float(r) for r in res.reward]}
+           "episode_rewards": [float(r) for r in res.reward],
+           "episodes": {k: [float(x) for x in res.metrics[k]] for k in EPISODE_METRICS if k in res.metrics}}
     for k, v in res.metrics.items():
         if k.startswith(METRICS):
             out[k] = mean_ci(v)
@@ -238,17 +241,21 @@ def _paired(rec: dict, a: str, b: str) -> dict[str, float] | None:
     return mean_ci(np.subtract(ea, eb))
 
 
-def _gain_share_ci(rec: dict, agent: str, bound: str, key: str, n_boot: int = 10_000) -> dict[str, float]:
-    """95 % paired bootstrap interval of ``agent``'s share of ``bound``'s mean reward gain over
-    passive: the test episodes resampled together for the three policies (seeded, reproducible)."""
-    eps = [rec["policies"].get(p, {}).get("episode_rewards") for p in (agent, bound, "passive")]
+def _paired_ci(rec: dict, policies: tuple[str, ...], metric: str, statistic, key: str) -> dict[str, float]:
+    """``{key}_ci_low/high``: 95 % paired bootstrap interval of ``statistic`` of the policies'
+    per-episode ``metric`` (``reward`` or an :data:`EPISODE_METRICS` entry); empty if missing."""
+    from .stats import paired_bootstrap_ci
+
+    pols = [rec["policies"].get(p, {}) for p in policies]
+    eps = [q.get("episode_rewards") if metric == "reward" else q.get("episodes", {}).get(metric)
+           for q in pols]
     if not all(eps) or len({len(e) for e in eps}) != 1:
         return {}
-    a, b, p = (np.asarray(e, dtype=float) for e in eps)
-    idx = np.random.default_rng(0).integers(0, a.size, size=(n_boot, a.size))
-    share = (a[idx].mean(1) - p[idx].mean(1)) / (b[idx].mean(1) - p[idx].mean(1))
-    lo, hi = np.percentile(share, [2.5, 97.5])
-    return {f"{key}_ci_low": float(lo), f"{key}_ci_high": float(hi)}
+    return dict(zip((f"{key}_ci_low", f"{key}_ci_high"), paired_bootstrap_ci(statistic, eps)))
+
+
+def _share(a, b, p):  # a's share of b's mean gain over p, per bootstrap row
+    return (a.mean(1) - p.mean(1)) / (b.mean(1) - p.mean(1))
 
 
 def claims(name: str, rec: dict) -> dict[str, Any]:
@@ -268,8 +275,10 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
             if "noisy-preview" in r:
                 noisy_gain = r["noisy-preview"] - r["passive"]
                 c["noisy_preview_gain_recovered"] = (r[agent] - r["passive"]) / noisy_gain
-                c.update(_gain_share_ci(rec, agent, "noisy-preview", "noisy_preview_gain_recovered"))
-            c.update(_gain_share_ci(rec, agent, "lqr-preview", "lqr_preview_gain_recovered"))
+                c.update(_paired_ci(rec, (agent, "noisy-preview", "passive"), "reward", _share,
+                                    "noisy_preview_gain_recovered"))
+            c.update(_paired_ci(rec, (agent, "lqr-preview", "passive"), "reward", _share,
+                                "lqr_preview_gain_recovered"))
             paired_preview = _paired(rec, agent, "lqr-preview")
             if paired_preview is not None:
                 c["reward_minus_lqr_preview_ci_low"] = paired_preview["ci_low"]
@@ -295,6 +304,10 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
         for ref in refs:
             c[f"a_w_vs_{ref}"] = aw / _m(rec, ref, "a_w_rms") - 1
             c[f"tire_load_vs_{ref}"] = tl / _m(rec, ref, "tire_load_ratio_rms") - 1
+        ref = DEFAULT_REWARD_PASSIVE  # the reweighted tasks' comparator: paired intervals
+        for metric, short in (("a_w_rms", "a_w"), ("tire_load_ratio_rms", "tire_load")):
+            c.update(_paired_ci(rec, (agent, ref), metric, lambda a, b: a.mean(1) / b.mean(1) - 1,
+                                f"{short}_vs_{ref}"))
         if name.startswith("halfcar"):
             rear = "a_w_rms_seat_acc_rear"
             c["rear_seat_a_w_vs_passive"] = _m(rec, agent, rear) / _m(rec, "passive", rear) - 1

@@ -1,8 +1,9 @@
-"""Summary statistics over evaluation seeds: mean and Student-t 95 % confidence interval."""
+"""Summary statistics over evaluation seeds: mean and Student-t 95 % confidence interval, and
+paired bootstrap intervals of statistics of several policies on the same episodes."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy import stats
@@ -32,6 +33,21 @@ def mean_ci(values: Sequence[float], level: float = 0.95) -> dict[str, float]:
     half = float(stats.t.ppf(0.5 + level / 2, n - 1) * std / np.sqrt(n)) if n > 1 else 0.0
     return {"mean": mean, "std": std, "ci_low": mean - half, "ci_high": mean + half, "n": int(n),
             "n_invalid": int(a.size - n)}
+
+
+def paired_bootstrap_ci(statistic: Callable[..., np.ndarray], samples: Sequence[Sequence[float]],
+                        level: float = 0.95, n_boot: int = 10_000, seed: int = 0) -> tuple[float, float]:
+    """Percentile ``level`` interval of ``statistic(*samples)`` with the episodes resampled
+    together: ``samples`` are per-episode values of several policies on the same episodes
+    (equal lengths), so the road-to-road spread they share cancels in a ratio or difference.
+    ``statistic`` maps arrays of shape ``(n_boot, n)`` to ``n_boot`` values. Seeded."""
+    arrays = [np.asarray(s, dtype=float).ravel() for s in samples]
+    n = arrays[0].size
+    if n < 2 or any(a.size != n for a in arrays):
+        raise ValueError(f"paired samples need equal lengths >= 2, got {[a.size for a in arrays]}")
+    idx = np.random.default_rng(seed).integers(0, n, size=(n_boot, n))
+    lo, hi = np.percentile(statistic(*(a[idx] for a in arrays)), [50 * (1 - level), 50 * (1 + level)])
+    return float(lo), float(hi)
 
 
 def relative_change(value: float, reference: float) -> float:

@@ -120,6 +120,14 @@ def test_residual_claims_pair_the_agent_with_its_base_and_bootstrap_the_gain_sha
     assert c["lqr_preview_gain_recovered_ci_low"] < share < c["lqr_preview_gain_recovered_ci_high"]
     assert c["lqr_preview_gain_recovered_ci_high"] - c["lqr_preview_gain_recovered_ci_low"] < 0.2
     assert "noisy_preview_gain_recovered_ci_low" not in c  # no episodes of noisy-preview
+    ref = benchmarks.DEFAULT_REWARD_PASSIVE
+    assert f"a_w_vs_{ref}_ci_low" not in c  # that baseline was not run
+    rec["policies"][ref] = {"episodes": {"a_w_rms": (2.0 + road).tolist(), "tire_load_ratio_rms": [0.3] * 16}}
+    rec["policies"]["agent"]["episodes"] = {"a_w_rms": (0.6 * (2.0 + road)).tolist(),
+                                            "tire_load_ratio_rms": [0.27] * 16}
+    c = benchmarks.claims("preview_comfort_residual", rec)["agent"]
+    assert c[f"a_w_vs_{ref}_ci_low"] == pytest.approx(-0.4) == c[f"a_w_vs_{ref}_ci_high"]
+    assert c[f"tire_load_vs_{ref}_ci_high"] == pytest.approx(-0.1)
     del rec["policies"][benchmarks.RESIDUAL_BASE]
     assert "reward_minus_residual_base" not in benchmarks.claims("preview_comfort", rec)["agent"]
 

@@ -10,7 +10,7 @@ from suspension_gym.agents.evaluate_cmd import run_evaluation
 from suspension_gym.agents.evaluation import evaluate, scenario_kwargs, scenario_seeds
 from suspension_gym.agents.policy import passive_policy
 from suspension_gym.agents.report import markdown_report, overview_table
-from suspension_gym.agents.stats import improvement_recovered, mean_ci
+from suspension_gym.agents.stats import improvement_recovered, mean_ci, paired_bootstrap_ci
 from suspension_gym.agents.suite import load_suite
 
 ENV = "suspension_gym/QuarterCar-v0"
@@ -48,6 +48,20 @@ def test_mean_ci_is_a_t_interval():
     assert 0.92 < hits / 400 < 0.98
     assert mean_ci([3.0])["ci_low"] == 3.0
     assert improvement_recovered(-90.0, -100.0, -80.0) == pytest.approx(0.5)
+
+
+def test_paired_bootstrap_cancels_the_shared_spread_and_matches_the_t_interval():
+    rng = np.random.default_rng(3)
+    road = rng.lognormal(size=64)
+    lo, hi = paired_bootstrap_ci(lambda a, b: a.mean(1) / b.mean(1) - 1, [1.1 * road, road])
+    assert lo == pytest.approx(0.1) and hi == pytest.approx(0.1)  # the same 10 % on every road
+    x = rng.normal(size=400)
+    lo, hi = paired_bootstrap_ci(lambda a: a.mean(1), [x])
+    t = mean_ci(x)
+    assert lo == pytest.approx(t["ci_low"], abs=0.02) and hi == pytest.approx(t["ci_high"], abs=0.02)
+    assert paired_bootstrap_ci(lambda a: a.mean(1), [x]) == (lo, hi)  # seeded
+    with pytest.raises(ValueError, match="equal lengths"):
+        paired_bootstrap_ci(lambda a, b: a.mean(1), [x, x[:10]])
 
 
 def test_every_policy_sees_the_same_roads():

@@ -19,8 +19,10 @@ ENV = "suspension_gym/QuarterCarPreview-v0"
 # On 64 held-out episodes passive a_w is 29 % above the default task's reward-optimal
 # damper's, whose tyre-load ratio is 1.07 x passive's; preview_comfort: a_w 29 % below that
 # damper's (0.55 of passive), tyre load 1.07 x passive's (0.56 and 1.08 on these six);
-# preview_comfort_ideal: 38 % below (0.48), 0.91 x.
-AGENTS = {"preview_comfort": (0.6, 1.15), "preview_comfort_ideal": (0.53, 1.0)}
+# preview_comfort_ideal: 38 % below (0.48), 0.91 x; preview_comfort_residual (noisy-preview
+# itself, below): 39 % below (0.47), 1.03 x.
+AGENTS = {"preview_comfort": (0.6, 1.15), "preview_comfort_ideal": (0.53, 1.0),
+          "preview_comfort_residual": (0.52, 1.1)}
 
 
 def _run(name):
@@ -58,3 +60,26 @@ def test_it_beats_passive_and_cuts_a_w_on_held_out_roads(name):
     a_w, tyre = (np.mean(agent.metrics[k]) / np.mean(passive.metrics[k])
                  for k in ("a_w_rms", "tire_load_ratio_rms"))
     assert a_w < AGENTS[name][0] and tyre < AGENTS[name][1]
+
+
+def test_the_shipped_residual_is_noisy_preview_on_its_observations():
+    """The residual's best evaluation came before its first actor update (README): its output
+    is zero, so on every observation it acts as its base, the sensor's best memoryless gain."""
+    pytest.importorskip("stable_baselines3")
+    from suspension_gym.agents.envtools import make_env
+    from suspension_gym.agents.learned import load_agent
+    from suspension_gym.agents.preview_noise import NoisyPreviewPolicy
+
+    agent = load_agent(_run("preview_comfort_residual"))
+    assert agent.action_mode == "noisy_preview_residual" and agent.residual_scale == 0.03
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", r".*is out of date.*", DeprecationWarning)
+        env = make_env(ENV, 4, **agent.env_kwargs)
+    obs, _ = env.reset(seed=TEST_SEED)
+    for _ in range(50):
+        obs, *_ = env.step(np.zeros((4, 1), dtype=np.float32))
+    agent.reset(env)
+    base = NoisyPreviewPolicy()
+    base.reset(env)
+    np.testing.assert_array_equal(agent.model.predict(agent.normalize(obs), deterministic=True)[0], 0.0)
+    np.testing.assert_array_equal(agent.act(obs), base.act(obs))
