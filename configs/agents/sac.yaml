@@ -370,7 +370,8 @@ QuarterCarPreview-v0-comfort-ideal:
 # Learning adds nothing here: from the first actor updates after the burn-in every run moved
 # to lower a_w and higher tyre load and a lower validation reward (16 episodes; base -220.5):
 # residual_scale 0.1, lin_1e-4, burn-in 15k: -316 at 17.5k, -302 at 50k (tyre-load ratio
-# 0.283 -> 0.419); this entry: -220.9 at 22.5k, -232.5 at 50k (0.283 -> 0.329). The best
+# 0.283 -> 0.419); this entry: -220.9 at 22.5k, -232.7 at 50k (0.283 -> 0.329); the same with
+# a linear actor (which can only move the gain off the model's optimum): -227.8 at 50k. The best
 # evaluation, the one shipped, is the untrained residual, i.e. noisy-preview itself. The base
 # is already the cost-optimal memoryless linear gain of the model (a gain scheduled on road
 # class and speed would lower its predicted mean cost by 0.3 %); what it lacks is memory (each

@@ -206,7 +206,7 @@ def test_noisy_preview_residual_agent_is_its_base_in_training_and_after_loading(
     trainer.save()
     trainer.write_config()
     agent = load_agent(tmp_path / "run")
-    assert agent.action_mode == "noisy_preview_residual" and agent.residual_scale == 0.1
+    assert agent.action_mode == "noisy_preview_residual" and agent.residual_scale == hp["residual_scale"]
     task = task_kwargs(hp["env_kwargs"])
     seeds = [8_000_000, 8_000_001]
     base = NoisyPreviewPolicy(horizon=0.06)
