@@ -298,9 +298,8 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
                 continue
             # The knee is observable only among the speeds the logs reach: its scale is the
             # 95th percentile of strut speed (a knee above it shapes under 5 % of the samples).
-            # Below the 25th percentile a steep low-speed slope is a force step at rest, dry
-            # friction's shape, which friction says with one parameter instead of a knee's
-            # two and a damping change: that bound is hard.
+            # Below the 25th percentile a knee is a force step at rest, dry friction's shape
+            # (one parameter, not a knee's two and a damping change): that bound is hard.
             q = _speed_quantiles(deflection, dt)
             scale = float(q[3])
             specs = (ParamSpec("knee_velocity", float(q[0]), 3.0 * scale, (float(q[1]), float(q[2])),

@@ -42,6 +42,13 @@ def test_knee_candidate_relevance(nominal):
     assert knee.irrelevance({"knee_velocity": 0.03, "high_speed_ratio": 0.4}, nominal) is None
     ci = {"high_speed_ratio": (0.3, 1.2), "knee_velocity": (0.02, 0.04)}
     assert "contains 1" in knee.irrelevance({"knee_velocity": 0.03, "high_speed_ratio": 0.4}, nominal, ci)
+    # Below the strut speeds' lower quartile a knee is a force step at rest (friction's shape):
+    # the fit may not go there, and a bound retry may not widen it.
+    speed = np.abs(np.diff(defl)) / 0.005
+    spec = knee.specs[0]
+    assert spec.name == "knee_velocity" and spec.hard == (True, False)
+    assert spec.lower == pytest.approx(np.quantile(speed, 0.25))
+    assert spec.at_bound(spec.lower) is None and spec.at_bound(spec.upper) == "upper"
 
 
 def test_a_digressive_damper_is_named_a_knee_not_friction(tmp_path, nominal, make_pair):
