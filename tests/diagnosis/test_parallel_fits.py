@@ -21,13 +21,16 @@ def test_workers_and_cache_change_nothing_but_the_work(tmp_path, nominal, make_p
     hidden = {"coulomb_friction": {"friction_force": 150.0}, "damping_error": {"damping": 1800.0}}
     fit, hold = make_pair(tmp_path, nominal, hidden, seed=7, duration=4.0)
     calls = {"n": 0}
-    original = replay_mod.Replayer._sequential_step
 
-    def counting(self, *args, **kwargs):
-        calls["n"] += 1
-        return original(self, *args, **kwargs)
+    def counting(original):
+        def wrapped(self, *args, **kwargs):
+            calls["n"] += 1
+            return original(self, *args, **kwargs)
+        return wrapped
 
-    monkeypatch.setattr(replay_mod.Replayer, "_sequential_step", counting)
+    # A nonlinear replay is one whole-log pass with numba, segments without it: count both.
+    for name in ("_sequential_step", "_segmented"):
+        monkeypatch.setattr(replay_mod.Replayer, name, counting(getattr(replay_mod.Replayer, name)))
     serial = diagnose_files([fit], [hold], DiagnosisSettings(candidates=CANDS), progress=False)
     with_cache, calls["n"] = calls["n"], 0
     assert serial.selected is not None and set(serial.selected.names) >= {"coulomb_friction", "damping_error"}
