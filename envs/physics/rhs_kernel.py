@@ -266,12 +266,12 @@ def _trajectory(x0, f0, road, seq, rate_step, h, G, H, k, c, Gz, zk0, zk1, zc1, 
 
 
 if AVAILABLE:
-    # numba resolves globals when it compiles: rebinding the names makes the compiled kernels
-    # call the compiled right-hand side and RK4 step instead of the Python functions.
+    # numba resolves globals when it compiles: rebinding the name makes the compiled RK4 step
+    # call the compiled right-hand side instead of the Python function (the trajectory kernel
+    # calls the inlined row function directly).
     _rhs = rhs
     rk4 = njit(cache=True, nogil=True)(_rk4)
     """``rk4(x, road, seq, h, *model arrays)``: the state after the control step (compiled)."""
-    _rk4 = rk4
     trajectory = njit(cache=True, nogil=True)(_trajectory)
     """``trajectory(x0, f0, road, seq, rate_step, h, *model arrays)``: states and applied forces
     of a whole replay (compiled)."""
