@@ -265,8 +265,8 @@ class Simulator:
         makes a long replay cheaper than any batch of short ones.
         """
         n, n_t = road.shape[:2]
-        frac = np.arange(self.substeps + 1) / self.substeps
         if not (self.method == "rk4" and rhs_kernel.AVAILABLE and not self._filters):
+            frac = np.arange(self.substeps + 1) / self.substeps
             xs = np.empty((n, n_t, self.n_states))
             applied = np.empty((n, max(n_t - 1, 0), self.model.n_actuators))
             xs[:, 0] = state.x
