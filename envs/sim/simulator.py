@@ -264,7 +264,14 @@ class Simulator:
         :meth:`step`; with numba (``[fast]``) the RK4 path runs as one compiled loop, which
         makes a long replay cheaper than any batch of short ones.
         """
+        road, commands = np.asarray(road, dtype=float), np.asarray(commands, dtype=float)
+        nr, na = self.model.n_road, self.model.n_actuators
+        if road.ndim != 3 or road.shape[2] != nr:
+            raise ValueError(f"road must be (N, T, {nr}) elevations in m, got shape {road.shape}")
         n, n_t = road.shape[:2]
+        want = (n, max(n_t - 1, 0), na)
+        if commands.shape != want:
+            raise ValueError(f"commands must be (N, T-1, n_act) = {want} in N, got shape {commands.shape}")
         if not (self.method == "rk4" and rhs_kernel.AVAILABLE and not self._filters):
             frac = np.arange(self.substeps + 1) / self.substeps
             xs = np.empty((n, n_t, self.n_states))
@@ -275,7 +282,7 @@ class Simulator:
                 self.step(state, seg, commands[:, t])
                 xs[:, t + 1], applied[:, t] = state.x, state.force
             return xs, applied
-        cmd = np.clip(np.asarray(commands, dtype=float), -self._max_force, self._max_force)
+        cmd = np.clip(commands, -self._max_force, self._max_force)
         if self.n_history:
             stacked = np.concatenate([state.commands, cmd], axis=1)
             seq = stacked[:, self.n_history + np.arange(n_t - 1)[:, None] + self._offsets[None, :]]

@@ -89,3 +89,13 @@ def test_compiled_trajectory_equals_step_loop(vehicle, effects, monkeypatch):
         assert a.shape == b.shape
         if b.size:
             np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-11 * max(np.max(np.abs(b)), 1e-300))
+
+
+def test_trajectory_refuses_inputs_of_the_wrong_shape():
+    model = load_vehicle("carsim_class_a_quarter_car").with_effects(ALL_EFFECTS).build()
+    sim = Simulator(model, 0.005, method="rk4")
+    state = sim.initial_state(2)
+    with pytest.raises(ValueError, match="road must be"):
+        sim.trajectory(state, np.zeros((2, 10)), np.zeros((2, 9, 1)))
+    with pytest.raises(ValueError, match="commands must be"):
+        sim.trajectory(state, np.zeros((2, 10, 1)), np.zeros((2, 10, 1)))
