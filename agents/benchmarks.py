@@ -31,12 +31,18 @@ ideal
 preview_      preview_comfort as a residual                  the same; against its base
 comfort_      on noisy-preview (default sensor)              (paired interval)
 residual
+preview_      preview_comfort reading the fused preview      the same; against fused-preview
+comfort_      (observation: fused_preview, default sensor)   (paired interval)
+fused
 ============  =============================================  ==============================
 
 The preview experiments also score ``noisy-preview`` (:mod:`.preview_noise`): the best
 memoryless linear controller on the task's noisy, late preview sensor, i.e. the best a
 linear actor on the same observations can do (the preview LQR is optimal only for an ideal
 sensor).
+They also score ``fused-preview`` (:mod:`.preview_fusion`): ``lqr-preview`` reading the
+preview filtered over the episode (a Kalman filter of the sensor's repeated readings), on the
+agent's own observation set (the same sensor noise draws as the agent: paired).
 
 ``--train`` trains the agents (the same code as ``suspension-gym train``) into
 ``--runs``; otherwise existing run directories there (or the shipped models) are used.
@@ -68,6 +74,7 @@ EXPERIMENTS: dict[str, str] = {
     "preview_comfort": "QuarterCarPreview-v0-comfort",
     "preview_comfort_ideal": "QuarterCarPreview-v0-comfort-ideal",
     "preview_comfort_residual": "QuarterCarPreview-v0-comfort-residual",
+    "preview_comfort_fused": "QuarterCarPreview-v0-comfort-fused",
 }
 """Experiment name -> key in configs/agents/sac.yaml."""
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
@@ -150,6 +157,11 @@ def run_experiment(name: str, runs: Path, train: bool, n_test: int, seed: int = 
             base = NoisyPreviewPolicy(name=RESIDUAL_BASE)
             base.env_kwargs = {**base.env_kwargs, **kwargs}
             policies.append(base)
+        from .preview_fusion import FusedPreviewPolicy
+
+        fused = FusedPreviewPolicy()  # the classical controller on the filtered preview
+        fused.env_kwargs = {**fused.env_kwargs, **kwargs}
+        policies.append(fused)
     record: dict[str, Any] = {"env_id": env_id, "env_kwargs": task_kwargs, "n_test": n_test, "policies": {}}
     if (run_dir / "model.zip").is_file():
         for label, file in (("agent", None), ("agent-best", "best_model.zip")):
@@ -241,6 +253,13 @@ def _paired(rec: dict, a: str, b: str) -> dict[str, float] | None:
     return mean_ci(np.subtract(ea, eb))
 
 
+def _paired_into(c: dict, rec: dict, a: str, b: str, key: str) -> None:
+    """``c[key]``, ``c[key_ci_low]``, ``c[key_ci_high]``: the paired reward difference ``a - b``."""
+    paired = _paired(rec, a, b)
+    if paired is not None:
+        c[key], c[f"{key}_ci_low"], c[f"{key}_ci_high"] = paired["mean"], paired["ci_low"], paired["ci_high"]
+
+
 def _paired_ci(rec: dict, policies: tuple[str, ...], metric: str, statistic, key: str) -> dict[str, float]:
     """``{key}_ci_low/high``: 95 % paired bootstrap interval of ``statistic`` of the policies'
     per-episode ``metric`` (``reward`` or an :data:`EPISODE_METRICS` entry); empty if missing."""
@@ -283,21 +302,20 @@ def claims(name: str, rec: dict) -> dict[str, Any]:
             if paired_preview is not None:
                 c["reward_minus_lqr_preview_ci_low"] = paired_preview["ci_low"]
                 c["reward_minus_lqr_preview_ci_high"] = paired_preview["ci_high"]
-        paired_base = _paired(rec, agent, RESIDUAL_BASE)
-        if paired_base is not None:  # what learning adds to the residual's base
-            c["reward_minus_residual_base"] = paired_base["mean"]
-            c["reward_minus_residual_base_ci_low"] = paired_base["ci_low"]
-            c["reward_minus_residual_base_ci_high"] = paired_base["ci_high"]
+            if "fused-preview" in r:  # the classical controller on the same filtered preview
+                fused_gain = r["fused-preview"] - r["passive"]
+                c["fused_preview_gain_recovered"] = (r[agent] - r["passive"]) / fused_gain
+                c.update(_paired_ci(rec, (agent, "fused-preview", "passive"), "reward", _share,
+                                    "fused_preview_gain_recovered"))
+                _paired_into(c, rec, agent, "fused-preview", "reward_minus_fused_preview")
+        _paired_into(c, rec, agent, RESIDUAL_BASE, "reward_minus_residual_base")  # what learning adds
         paired = _paired(rec, agent, "lqr")
         if paired is not None:
             # Same test episodes for both: the per-episode difference removes the road-to-road
             # spread that dominates each policy's own interval.
             c["reward_minus_lqr_ci_low"], c["reward_minus_lqr_ci_high"] = paired["ci_low"], paired["ci_high"]
-        paired_passive = _paired(rec, agent, "optimised-passive")
-        if paired_passive is not None:  # the limits claim: above the best passive damper too
-            c["reward_minus_optimised_passive"] = paired_passive["mean"]
-            c["reward_minus_optimised_passive_ci_low"] = paired_passive["ci_low"]
-            c["reward_minus_optimised_passive_ci_high"] = paired_passive["ci_high"]
+        # The limits claim: above the best passive damper too.
+        _paired_into(c, rec, agent, "optimised-passive", "reward_minus_optimised_passive")
         aw, tl = _m(rec, agent, "a_w_rms"), _m(rec, agent, "tire_load_ratio_rms")
         refs = ["passive", "optimised-passive", "optimised-passive-road-holding"]
         refs += [DEFAULT_REWARD_PASSIVE] if DEFAULT_REWARD_PASSIVE in rec["policies"] else []

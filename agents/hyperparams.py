@@ -38,6 +38,8 @@ RUN_KEYS: dict[str, str] = {
               "passive_residual, passive_mpc_residual or noisy_preview_residual (agents.actions)",
     "critic_burn_in": "environment steps before the actor's weights start to learn (critic only until then)",
     "residual_scale": "residual actions: the network output times this is added to the base (default 1)",
+    "observation": "what the network reads: raw (default) or fused_preview, the preview filtered over "
+                   "the episode (agents.preview_fusion)",
 }
 """Keys that configure the run rather than the algorithm."""
 

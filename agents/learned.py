@@ -45,16 +45,25 @@ class SB3Policy(Policy):
         ``"increment"`` s of the delivered actuator force, converted at each :meth:`act`.
     residual_scale:
         Residual modes: the network output times this is added to the base action.
+    observation:
+        What the network reads (:mod:`.preview_fusion`): ``"raw"`` env observations or
+        ``"fused_preview"``, the preview filtered over the episode. The filter is stateful:
+        an episode starts at :meth:`reset` (every row of a vector env together, as in
+        :func:`~.rollout.rollout`) and every :meth:`act` after it is its next step.
     """
 
     def __init__(self, model: Any, obs_mean: np.ndarray | None = None, obs_var: np.ndarray | None = None,
                  clip_obs: float = 10.0, epsilon: float = 1e-8, env_kwargs: Mapping[str, Any] | None = None,
                  name: str = "agent", env_id: str | None = None, action_mode: str | None = None,
-                 residual_scale: float | None = None) -> None:
+                 residual_scale: float | None = None, observation: str | None = None) -> None:
         from .actions import check_mode
+        from .preview_fusion import check_observation
 
         self.model = model
         self.action_mode = check_mode(action_mode)
+        self.observation = check_observation(observation)
+        self._fusion = None
+        self._fresh: bool | None = None  # None: never reset
         self.residual_scale = residual_scale
         self._transform = None
         self.obs_mean = None if obs_mean is None else np.asarray(obs_mean, dtype=np.float64)
@@ -81,10 +90,20 @@ class SB3Policy(Policy):
                              f"{space.shape}: evaluate it with the env keywords it was trained with "
                              f"({self.env_kwargs})")
         from .actions import action_transform
+        from .preview_fusion import observation_filter
 
         self._transform = action_transform(self.action_mode, env, self.residual_scale)
+        self._fusion = observation_filter(self.observation, env)
+        self._fresh = True
 
     def act(self, obs: np.ndarray, info: Mapping[str, Any] | None = None) -> np.ndarray:
+        if self._fusion is not None:  # the observation the network (and a residual's base) saw
+            shape = np.shape(obs)
+            obs = (self._fusion.reset(obs) if self._fresh else self._fusion(obs)).reshape(shape)
+            self._fresh = False
+        elif self.observation != "raw" and self._fresh is None:
+            raise RuntimeError(f"agent {self.name!r} ({self.observation} observations) "
+                               "needs reset(env) first")
         action, _ = self.model.predict(self.normalize(obs), deterministic=True)
         action = np.asarray(action, dtype=np.float32)
         if self._transform is not None:
@@ -137,7 +156,8 @@ def load_agent(path: str | os.PathLike, name: str | None = None, checkpoint: str
     return SB3Policy(model, mean, var, clip, eps, env_kwargs=env_kwargs,
                      name=name or cfg.get("name") or run.name, env_id=cfg.get("env_id"),
                      action_mode=(cfg.get("hyperparams") or {}).get("action"),
-                     residual_scale=(cfg.get("hyperparams") or {}).get("residual_scale"))
+                     residual_scale=(cfg.get("hyperparams") or {}).get("residual_scale"),
+                     observation=(cfg.get("hyperparams") or {}).get("observation"))
 
 
 def normalize_stats(vec_normalize: Any) -> dict[str, Any] | None:

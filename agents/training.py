@@ -47,6 +47,7 @@ from .actions import (
 from .envtools import merge_kwargs
 from .hyperparams import RUN_KEYS, algorithm_class, load_hyperparams, validate
 from .learned import CONFIG_FILE, MODEL_FILE, NORMALIZE_FILE, STATS_FILE, SB3Policy, normalize_stats
+from .preview_fusion import check_observation, wrap_vec_env_observation
 
 EVAL_SEED = 9_000_000
 """First reset seed of the periodic evaluation episodes (the training envs are seeded from
@@ -139,6 +140,7 @@ class Trainer:
         self.progress = progress
         self.total = int(self.hp.get("n_timesteps", 200_000))
         self.action_mode = check_mode(self.hp.get("action"))
+        check_observation(self.hp.get("observation"))
         self.base_damper: dict[str, Any] | None = None
         """``passive_*residual``: the optimised damper the agent acts on (:func:`.actions.passive_base`)."""
         self.agent_kwargs = self.env_kwargs
@@ -184,6 +186,7 @@ class Trainer:
         if self.action_mode in PASSIVE_BASE_MODES:
             self._bind_base_damper(resume)
         venv = make_vec_env(self.env_id, n_envs, self.train_kwargs, self.seed)
+        venv = wrap_vec_env_observation(venv, self.hp.get("observation"))
         venv = wrap_vec_env(venv, action_transform(self.action_mode, venv, self.hp.get("residual_scale")))
         ckpt = self._latest_checkpoint() if resume else None
         stats = None
@@ -270,10 +273,12 @@ class Trainer:
         vn = self.venv if hasattr(self.venv, "obs_rms") else None
         if vn is None:
             return SB3Policy(self.model, env_kwargs=self.agent_kwargs, env_id=self.env_id,
-                             action_mode=self.action_mode, residual_scale=self.hp.get("residual_scale"))
+                             action_mode=self.action_mode, residual_scale=self.hp.get("residual_scale"),
+                             observation=self.hp.get("observation"))
         return SB3Policy(self.model, vn.obs_rms.mean.copy(), vn.obs_rms.var.copy(), vn.clip_obs, vn.epsilon,
                          env_kwargs=self.agent_kwargs, env_id=self.env_id, name=self.run_dir.name,
-                         action_mode=self.action_mode, residual_scale=self.hp.get("residual_scale"))
+                         action_mode=self.action_mode, residual_scale=self.hp.get("residual_scale"),
+                             observation=self.hp.get("observation"))
 
     def save(self, model_name: str = MODEL_FILE, stats_name: str = NORMALIZE_FILE,
              json_name: str = STATS_FILE) -> None:

@@ -407,3 +407,36 @@ QuarterCarPreview-v0-comfort-residual:
   eval_freq: 2500
   eval_episodes: 16
   checkpoint_freq: 10000
+
+# The comfort-weighted agent on the default sensor reading the fused preview
+# (observation: fused_preview, agents/preview_fusion.py): every road point is measured ~25
+# times on its way in, and a Kalman filter in the road frame (the sensor's height noise and
+# latency known, the road a random walk of the task's mean intensity) combines the readings
+# before the network sees them. Plain SAC otherwise (no classical controller in the action):
+# the settings of QuarterCarPreview-v0-comfort above.
+QuarterCarPreview-v0-comfort-fused:
+  env: suspension_gym/QuarterCarPreview-v0
+  n_timesteps: 40000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  observation: fused_preview
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    full_state: true
+    reward: {road_holding: 0.1, effort: 0.3}
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+  learning_rate: lin_0.0003
+  buffer_size: 200000
+  batch_size: 1024
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  policy_kwargs: {net_arch: {pi: [], qf: [64, 64]}}
+  eval_freq: 2500
+  eval_episodes: 16
+  checkpoint_freq: 50000
