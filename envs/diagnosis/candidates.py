@@ -175,7 +175,8 @@ class Candidate:
             scale = values[self.specs[0].name] / _nominal_value(nominal, self.fields[0])
             return {f: _nominal_value(nominal, f) * scale for f in self.fields}
         if self.name == "mount_viscoelasticity":
-            return {"mounted_mass": values["mounted_mass"], "mount": {"alpha": values["mount.alpha"]}}
+            return {"mounted_mass": values["mounted_mass"],
+                    "mount": {k: values[f"mount.{k}"] for k in MOUNT_MATERIAL if f"mount.{k}" in values}}
         out = dict(values)
         for s in self.specs:
             if s.floor_is_zero and out[s.name] <= s.lower * (1 + 1e-6):
@@ -248,6 +249,27 @@ def _side_quantiles(deflection: np.ndarray, sign: float) -> np.ndarray:
     if side.size < 8:
         return np.full(6, 0.01)
     return np.append(np.quantile(side, [0.5, 0.85, 0.93, 0.97, 0.99]), side.max())
+
+
+MOUNT_MATERIAL = ("alpha", "E1", "C1")
+"""Fitted fields of the mount's :class:`~suspension_gym.envs.physics.params.ZenerMount` (``E0``
+stays the catalogue rubber's: ``alpha`` carries the static stiffness)."""
+
+
+def mount_material_specs() -> tuple[ParamSpec, ParamSpec]:
+    """The mount rubber's Maxwell branch: modulus ``E1`` [Pa] and dissipation ``C1`` [Pa s].
+
+    Rubbers differ in loss far more than one compound's master curve says (a filled rubber's
+    loss angle at 10 Hz is 2-10x seed 003's): the branch's stiffness and relaxation rate
+    ``E1 / C1`` are fitted with the geometric factor. Bounds: ``E1`` from 1 % to 3x the relaxed
+    modulus, relaxation rates from a few to thousands of rad/s.
+    """
+    from ..physics.params import ZenerMount
+
+    rubber = ZenerMount(alpha=1.0)
+    e0, e1, c1 = rubber.E0, rubber.E1, rubber.C1
+    return (ParamSpec("mount.E1", 0.01 * e0, 3.0 * e0, (e1, 0.4 * e0), "Pa"),
+            ParamSpec("mount.C1", 0.01 * e0 / 5000.0, 3.0 * e0 / 5.0, (c1, 0.4 * e0 / 80.0), "Pa s"))
 
 
 def _speed_quantiles(deflection: np.ndarray, dt: float) -> np.ndarray:
@@ -336,7 +358,8 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
             # (unobservable) and would force tiny RK4 steps in nonlinear combinations.
             specs = (ParamSpec("mounted_mass", 0.1 * m_u, 0.85 * m_u, (0.25 * m_u, 0.5 * m_u), "kg",
                                stiff_when_small=True, hard=(True, True)),
-                     ParamSpec("mount.alpha", 2e-3, 0.3, (0.02, 0.06), "m"))
+                     ParamSpec("mount.alpha", 2e-3, 0.3, (0.02, 0.06), "m"),
+                     *mount_material_specs())
         cands.append(Candidate(name, "effect", specs, scale=scale))
     for name in PARAMETER_CANDIDATES:
         base = name.removesuffix("_error")

@@ -357,7 +357,8 @@ def variant_from_selected(nominal: Vehicle, selected: dict[str, dict]) -> Varian
         if cand.kind == "parameter":
             values = {cand.specs[0].name: float(params[cand.fields[0]])}
         elif name == "mount_viscoelasticity":
-            values = {"mounted_mass": params["mounted_mass"], "mount.alpha": params["mount"]["alpha"]}
+            values = {"mounted_mass": params["mounted_mass"],
+                      **{f"mount.{k}": v for k, v in params["mount"].items()}}
         else:
             values = dict(params)
         variant = cand.apply(variant, values, nominal)

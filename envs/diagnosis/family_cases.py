@@ -286,7 +286,7 @@ def generate_case(
     for label, ex in zip(("fit", "holdout"), exc):
         sig = simulate(truth, ex, log_rate, rate)
         if label == "fit":
-            expected, law = answer(parts, axle_signals(sig, model), vals, weight)
+            expected, law = answer(parts, axle_signals(sig, model), vals, weight, 1.0 / rate)
         road = ex.road_half(rate)[::2]
         hold = np.repeat(ex.command, round(rate / log_rate), axis=0)[: road.shape[0]]
         if model == "quarter":

@@ -243,12 +243,42 @@ def equivalent_alpha(mount: MaxwellMount, band: tuple[float, float] = (2.0, 30.0
     return float(np.real(np.sum(np.conj(g) * k)) / np.sum(np.abs(g) ** 2))
 
 
+def equivalent_mount(mount: MaxwellMount, deflection: np.ndarray, dt: float) -> dict[str, float]:
+    """The catalogue Zener mount (``alpha`` [m], ``E1`` [Pa], ``C1`` [Pa s]; the catalogue
+    rubber's ``E0``) whose force best matches ``mount``'s on the fit log's mount deflection.
+
+    ``deflection``: mounted mass relative to the wheel [m], sampled every ``dt`` [s]. Least
+    squares of the force over the log (Parseval: the complex-stiffness error weighted by the
+    deflection's spectrum, so the answer is exact in frequency and weighs the band the mount
+    actually works in), from the one-parameter :func:`equivalent_alpha` start.
+    """
+    from scipy.optimize import least_squares
+
+    e0, e1, c1 = CATALOGUE_RUBBER
+    spec = np.fft.rfft(np.asarray(deflection, dtype=float) - np.mean(deflection))[1:]
+    jw = 1j * 2 * np.pi * np.fft.rfftfreq(len(deflection), dt)[1:]
+    target = mount.complex_stiffness(jw.imag) * spec
+    scale = float(np.sqrt(np.mean(np.abs(target) ** 2)))
+
+    def residual(theta: np.ndarray) -> np.ndarray:
+        k0, k1, c = np.exp(theta)
+        r = ((k0 + k1 * jw / (jw + k1 / c)) * spec - target) / scale
+        return np.concatenate([r.real, r.imag])
+
+    a0 = equivalent_alpha(mount)
+    k0, k1, c = np.exp(least_squares(residual, np.log([a0 * e0, a0 * e1, a0 * c1]), xtol=1e-12).x)
+    alpha = k0 / e0
+    return {"alpha": float(alpha), "E1": float(k1 / alpha), "C1": float(c / alpha)}
+
+
 def answer(
-    parts: Parts, fit: list[dict[str, np.ndarray]], nominal: dict[str, float], weight: float
+    parts: Parts, fit: list[dict[str, np.ndarray]], nominal: dict[str, float], weight: float,
+    dt: float | None = None,
 ) -> tuple[dict[str, dict], dict[str, bool]]:
     """The expected catalogue answer ``(effects, law_matches)`` from the truth's fit-log signals.
 
-    ``fit``: one signal dict per axle with ``susp_defl`` [m] and ``susp_vel`` [m/s];
+    ``fit``: one signal dict per axle with ``susp_defl`` [m] and ``susp_vel`` [m/s] (and
+    ``mount_defl`` [m] with a mount), sampled every ``dt`` [s] (needed with a mount);
     ``nominal``: nominal quarter-car values (per axle: the diagnosis scales axles together).
     """
     expected, law = dict(parts.expected), dict(parts.law_matches)
@@ -295,7 +325,14 @@ def answer(
     mount = mount_law(parts)
     if mount is not None:
         mm = parts.mount[0] * nominal["unsprung_mass"] * parts.scale["unsprung_mass"]
-        expected["mount_viscoelasticity"] = {"mounted_mass": mm, "mount": {"alpha": equivalent_alpha(mount)}}
+        if dt is None:
+            raise ValueError("a mount's answer needs the fit signals' sample interval dt [s]")
+        d = np.concatenate([f["mount_defl"] for f in fit])
+        # Scored: the mass and the static stiffness. A one-branch Zener's E1 and C1 fitted to a
+        # two-branch mount depend on how the errors are weighted (the outputs' fit and this
+        # force-domain equivalent differ by 40-50 % in C1), so they are reported, not scored.
+        alpha = equivalent_mount(mount, d, dt)["alpha"]
+        expected["mount_viscoelasticity"] = {"mounted_mass": mm, "mount": {"alpha": alpha}}
         law["mount_viscoelasticity"] = False
     for p in PARAMS:
         s = parts.scale[p]

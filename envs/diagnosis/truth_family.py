@@ -153,7 +153,8 @@ def simulate_quarter(
 
     ``road_half`` has ``2 N + 1`` samples for ``N`` internal steps of ``1/rate`` [s];
     ``command`` [N] is at the log rate (``log_dt`` [s]), held. Starts at rest in static
-    equilibrium, so the road must start at 0.
+    equilibrium, so the road must start at 0. Signals at every internal step; ``mount_defl``
+    [m] is the mounted mass relative to the wheel (0 without a mount).
 
     Closed loop: with a ``controller`` the commands come from it (``command`` is ignored).
     It carries ``n_filter`` states of its own, integrated here with the car and driven by the
@@ -193,7 +194,7 @@ def simulate_quarter(
     iz = ix + _actuator_state(act)
     nf = controller.n_filter if controller is not None else 0
     nstate = iz + nf
-    out = np.zeros((n + 1, 9))
+    out = np.zeros((n + 1, 10))
     command = [] if controller is not None else np.asarray(command, dtype=float).tolist()
 
     def rhs(y, t, j, record=None, side=0.0):
@@ -221,13 +222,14 @@ def simulate_quarter(
             fw += fm
             der += [vm, -fm / mm, *mount.rates(zm - zw, states)]
         a_s, a_w = fb / mb, fw / mw
+        dm = zm - zw if mount is not None else 0.0
         der[2], der[3] = a_s, a_w
         if dynamic:
             der += [fd, act.acceleration(fa, fd, uc)]
         if nf:
             der += controller.filter_rates(y[iz:], (a_s,))
         if record is not None:
-            out[record] = (a_s, a_w, d, v, zs, zw, load, load + tyre.static_load, fa)
+            out[record] = (a_s, a_w, d, v, zs, zw, load, load + tyre.static_load, fa, dm)
         return der
 
     every = _steps_per_sample(rate, log_dt)
@@ -259,6 +261,7 @@ def simulate_quarter(
         "tire_force",
         "tire_total",
         "actuator_force",
+        "mount_defl",
     )
     signals = {k: out[:, i] for i, k in enumerate(names)}
     if controller is not None:

@@ -64,3 +64,15 @@ def test_half_car_parameter_error_scales_both_axles():
     report = cand.report(values, nominal)
     assert report == pytest.approx({"front_unsprung_mass": 1.2 * p.front_unsprung_mass,
                                     "rear_unsprung_mass": 1.2 * p.rear_unsprung_mass})
+
+
+def test_mount_candidate_fits_the_rubber_branch(nominal):
+    # The mount's loss is fitted with its geometric factor: E1 [Pa] and C1 [Pa s] reach the model.
+    cands, _ = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
+    mount = next(c for c in cands if c.name == "mount_viscoelasticity")
+    assert [s.name for s in mount.specs] == ["mounted_mass", "mount.alpha", "mount.E1", "mount.C1"]
+    values = {"mounted_mass": 12.0, "mount.alpha": 0.04, "mount.E1": 2.4e6, "mount.C1": 3.0e4}
+    assert mount.report(values, nominal) == {"mounted_mass": 12.0,
+                                             "mount": {"alpha": 0.04, "E1": 2.4e6, "C1": 3.0e4}}
+    z = mount.apply(Variant(nominal), values, nominal).vehicle.effects.mount_viscoelasticity.mount
+    assert (z.alpha, z.E1, z.C1) == (0.04, 2.4e6, 3.0e4) and z.relaxation_rate == pytest.approx(80.0)

@@ -90,6 +90,10 @@ def test_variant_from_selected_rebuilds_the_augmented_model(nominal):
     assert v.vehicle.effects.actuator_lag.time_constant == pytest.approx(0.01)
     assert v.vehicle.effects.damper_asymmetry.rebound_damping == pytest.approx(3000.0)
     assert v.augmented_vehicle().effects.actuator_lag.delay == pytest.approx(0.005)
+    m = cc.variant_from_selected(nominal, {"mount_viscoelasticity": {
+        "mounted_mass": 12.0, "mount": {"alpha": 0.04, "E1": 2.4e6, "C1": 3.0e4}}}).vehicle.effects
+    assert m.mount_viscoelasticity.mounted_mass == 12.0
+    assert (m.mount_viscoelasticity.mount.E1, m.mount_viscoelasticity.mount.C1) == (2.4e6, 3.0e4)
     with pytest.raises(ValueError, match="unknown selected effect"):
         cc.variant_from_selected(nominal, {"warp_drive": {}})
 

@@ -16,6 +16,7 @@ from suspension_gym.envs.diagnosis.truth_cases import (
     answer,
     apply_ingredient,
     equivalent_alpha,
+    equivalent_mount,
 )
 from suspension_gym.envs.diagnosis.truth_laws import MaxwellMount
 from suspension_gym.envs.physics.params import ZenerMount
@@ -80,6 +81,29 @@ def test_equivalent_alpha_of_a_catalogue_shaped_mount_is_alpha():
     assert CATALOGUE_RUBBER == (z.E0, z.E1, z.C1)
     mount = MaxwellMount(z.static_stiffness, ((z.branch_stiffness, z.relaxation_rate),))
     assert equivalent_alpha(mount) == pytest.approx(0.04)
+
+
+def test_equivalent_mount_recovers_a_zener_and_fits_two_branches():
+    # Any other rubber with one branch is recovered exactly (alpha, E1, C1), on any deflection.
+    e0 = CATALOGUE_RUBBER[0]
+    z = ZenerMount(alpha=0.03, E1=0.45 * e0, C1=0.45 * e0 / 70.0)
+    d = np.convolve(np.random.default_rng(3).standard_normal(4000), np.ones(8) / 8, "same") * 1e-3
+    one = MaxwellMount(z.static_stiffness, ((z.branch_stiffness, z.relaxation_rate),))
+    got = equivalent_mount(one, d, 1e-3)
+    assert got == pytest.approx({"alpha": z.alpha, "E1": z.E1, "C1": z.C1}, rel=1e-6)
+    # Two branches: the three-parameter Zener's force error is far below the catalogue shape's.
+    two = MaxwellMount(2.5e5, ((1.0e5, 60.0), (6e4, 450.0)))
+    f = np.fft.rfftfreq(d.size, 1e-3)[1:]
+    spec = np.fft.rfft(d - d.mean())[1:]
+    k = two.complex_stiffness(2 * np.pi * f)
+
+    def err(alpha, e1, c1):
+        jw = 2j * np.pi * f
+        return np.linalg.norm((alpha * (e0 + e1 * jw / (jw + e1 / c1)) - k) * spec)
+
+    fit = equivalent_mount(two, d, 1e-3)
+    shape = err(equivalent_alpha(two), *CATALOGUE_RUBBER[1:])
+    assert err(fit["alpha"], fit["E1"], fit["C1"]) < 0.2 * shape
 
 
 def test_minimum_relevant_rule(quarter):
