@@ -6,12 +6,14 @@ obstacles) with one preview sensor (height noise, distance error, latency) on th
 held-out test episodes (reset seeds from :data:`~.training.TEST_SEED`), and scores the
 passive car, the preview LQR (which knows its sensor's latency and realigns the old preview),
 ``noisy-preview`` (the best memoryless linear gain for the row's sensor: knows its noise and
-latency) and a preview agent trained on the default sensor only (``--agent``; default the
-shipped ``preview``). The task is the agent's own (its ``env_kwargs`` other than what it
-observes, e.g. a reweighted reward); a residual agent on ``noisy-preview`` carries its base,
-which is designed for each row's sensor. Reported: mean reward with its 95 % interval, and
-each controller's share of the reward gain over passive that the preview LQR reaches with an
-ideal sensor (no noise, no error, no latency).
+latency), ``fused-preview`` (the preview LQR on the preview filtered over the episode,
+:mod:`.preview_fusion`: knows the same) and a preview agent trained on the default sensor
+only (``--agent``; default the shipped ``preview``). The task is the agent's own (its
+``env_kwargs`` other than what it observes, e.g. a reweighted reward); a residual agent on
+``noisy-preview`` carries its base, which is designed for each row's sensor, and an agent
+reading the fused preview filters it for each row's sensor. Reported: mean reward with its
+95 % interval, and each controller's share of the reward gain over passive that the preview
+LQR reaches with an ideal sensor (no noise, no error, no latency).
 
 Writes ``--out/preview_sensitivity.json`` and ``.md`` atomically.
 """
@@ -44,6 +46,7 @@ def run(agent_dir: Path | None, n_test: int, sensors: dict[str, dict[str, float]
     from .benchmarks import score
     from .catalog import make_policies, models_dir, task_kwargs
     from .learned import load_agent
+    from .preview_fusion import FusedPreviewPolicy
     from .preview_noise import NoisyPreviewPolicy
 
     agent_dir = agent_dir or models_dir() / ENV_ID.split("/")[-1] / "preview"
@@ -52,7 +55,8 @@ def run(agent_dir: Path | None, n_test: int, sensors: dict[str, dict[str, float]
     rows: dict[str, Any] = {}
     for label, sensor in tqdm(sensors.items(), disable=not progress, desc="preview sensors"):
         kwargs = {**task, "preview_sensor": dict(sensor)}
-        policies = [*make_policies("passive,lqr-preview", ENV_ID, kwargs), NoisyPreviewPolicy(), agent]
+        policies = [*make_policies("passive,lqr-preview", ENV_ID, kwargs), NoisyPreviewPolicy(),
+                    FusedPreviewPolicy(), agent]
         rows[label] = {"sensor": sensor,
                        "policies": {p.name: _brief(score(ENV_ID, p, kwargs, n_test)) for p in policies}}
     add_shares(rows)
@@ -74,7 +78,7 @@ def _brief(s: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in s.items() if k in ("reward", "a_w_rms", "tire_load_ratio_rms", "terminated")}
 
 
-COLUMNS = ("passive", "lqr-preview", "noisy-preview", "agent")
+COLUMNS = ("passive", "lqr-preview", "noisy-preview", "fused-preview", "agent")
 
 
 def markdown(res: dict[str, Any]) -> str:

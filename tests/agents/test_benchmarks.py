@@ -168,11 +168,12 @@ def test_preview_sensitivity_scores_the_agents_own_task_and_noisy_preview(monkey
     monkeypatch.setattr(benchmarks, "score", score)
     sensors = {"ideal": {"height_noise": 0.0}, "noisy": {"height_noise": 0.005}}
     res = ps.run(tmp_path, 2, sensors=sensors)
-    assert [n for n, _ in seen] == ["passive", "lqr-preview", "noisy-preview", "agent"] * 2
+    assert [n for n, _ in seen] == ["passive", "lqr-preview", "noisy-preview", "fused-preview", "agent"] * 2
     # Every policy on the agent's reward; the row's sensor replaces the agent's training sensor.
     assert [k for _, k in seen] == [{"reward": {"road_holding": 0.1}, "preview_sensor": sensors[r]}
-                                    for r in sensors for _ in range(4)]
-    assert "| preview sensor | passive | lqr-preview | noisy-preview | agent |" in ps.markdown(res)
+                                    for r in sensors for _ in range(5)]
+    assert ("| preview sensor | passive | lqr-preview | noisy-preview | fused-preview | agent |"
+            in ps.markdown(res))
 
 
 def test_preview_sensitivity_needs_two_episodes_for_an_interval(tmp_path, capsys):
