@@ -5,16 +5,18 @@ next steps read into a row per stream, and for a wheel between grid points (the 
 rear wheel) interpolates them there, ``z0 (1 - t) + z1 t``. In numpy that is a pass per
 stream over every vehicle's row, and the interpolation three more over a temporary (the
 half car's read took 0.48-0.52 ms a step with the numpy copy, 0.20-0.36 ms compiled, 4096
-vehicles, load ~3); compiled with numba it is one pass per vehicle, whose streams read the
-same few cache lines of the bank. Same points and the same
+vehicles, load ~3); compiled with numba it is one pass per group of vehicles, whose streams read
+the same few cache lines of the bank. Same points and the same
 operations in the same order, so equal to the numpy copy bit for bit (tested). Each step's
-read of the rows (a transposing copy) and the obstacle patches of the vehicles that reach
+read of the rows (row copies of the time-major buffer) and the obstacle patches of the vehicles that reach
 theirs are compiled too (0.08-0.2 ms a step of fancy indexing in numpy where a tenth of the
 vehicles have an obstacle placed), equal to the numpy read bit for bit. Without numba
 installed (``pip install suspension-gym[fast]``) the numpy copy runs.
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 try:
     from numba import njit
@@ -25,34 +27,52 @@ AVAILABLE = njit is not None
 """Whether numba is installed, so that :func:`copy_rows` is compiled."""
 
 
+GROUP = 64
+"""Vehicles copied side by side: their runs of bank points are read together, so that the
+memory fetches of one vehicle's run overlap those of the others (one run at a time waited on
+each vehicle's first cache lines: 1.4 ms a chunk of 4096 quarter cars, 0.5-0.7 ms grouped)."""
+
+
 def _copy_rows(flat, k0, rows, first, keep, frac, exact, bufs):
     """For vehicle ``i = rows[b]`` and stream ``s``, from ``p = k0[b] + first[s, i]``:
-    ``bufs[s, i, j] = flat[p + j]`` (an exact stream) or
-    ``flat[p + j] keep[s, i] + flat[p + j + 1] frac[s, i]``."""
-    n_streams, _, width = bufs.shape
-    for b in range(rows.shape[0]):
-        i = rows[b]
+    ``bufs[s, j, i] = flat[p + j]`` (an exact stream) or
+    ``flat[p + j] keep[s, i] + flat[p + j + 1] frac[s, i]``, in groups of :data:`GROUP`
+    vehicles."""
+    n_streams, width, _ = bufs.shape
+    m = rows.shape[0]
+    p = np.empty(GROUP, dtype=np.int64)
+    kk, tt = np.empty(GROUP), np.empty(GROUP)
+    for b0 in range(0, m, GROUP):
+        g = min(GROUP, m - b0)
         for s in range(n_streams):
-            p = k0[b] + first[s, i]
+            for b in range(g):
+                i = rows[b0 + b]
+                p[b] = k0[b0 + b] + first[s, i]
+                kk[b], tt[b] = keep[s, i], frac[s, i]
+            dest = bufs[s]
             if exact[s]:
                 for j in range(width):
-                    bufs[s, i, j] = flat[p + j]
+                    row = dest[j]
+                    for b in range(g):
+                        row[rows[b0 + b]] = flat[p[b] + j]
             else:
-                k = keep[s, i]
-                t = frac[s, i]
                 for j in range(width):
-                    bufs[s, i, j] = flat[p + j] * k + flat[p + j + 1] * t
+                    row = dest[j]
+                    for b in range(g):
+                        q = p[b] + j
+                        row[rows[b0 + b]] = flat[q] * kk[b] + flat[q + 1] * tt[b]
 
 
 def _read_rows(bufs, k, plan, dest):
     """A step's samples from the row buffers: for each stream ``(start, step, s, p)`` of
-    ``plan``, ``dest[start + j step, i] = bufs[s, i, k + j]`` for ``j < p``."""
+    ``plan``, ``dest[start + j step] = bufs[s, k + j]`` for ``j < p`` (rows over the vehicles)."""
     n = dest.shape[1]
     for q in range(plan.shape[0]):
         start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
-        for i in range(n):
-            for j in range(p):
-                dest[start + j * step, i] = bufs[s, i, k + j]
+        for j in range(p):
+            src, row = bufs[s, k + j], dest[start + j * step]
+            for i in range(n):
+                row[i] = src[i]
 
 
 def _unready(on, off, ready, tick, todo):

@@ -11,8 +11,11 @@ Reading each step's samples from wherever 4096 episodes lie in a 50 MB bank is a
 access per vehicle and step (0.2 ms a step for the quarter car, 0.5 ms with the half car's
 interpolated rear wheel). So every :data:`CHUNK` steps the reader copies, per vehicle and
 stream (a wheel's samples of one grid phase), the contiguous run of bank points those steps
-read into a row of a small buffer, and each step reads one column block of the rows (a reset
-copies its vehicles' rows for the rest of the chunk). A random obstacle is a short patch of
+read into a column of a small time-major buffer (sample, vehicle), and each step copies
+whole rows of it over the vehicles (a reset copies its vehicles' columns for the rest of the
+chunk; with the buffer vehicle-major, a step's read was a gather of a few samples from every
+vehicle's row, 0.11-0.12 ms for 4096 quarter cars and 0.28 ms for half cars, against
+0.015 and 0.04 ms time-major). A random obstacle is a short patch of
 grid points per vehicle, added to the samples of the few vehicles whose window reaches it
 (:mod:`.bank_obstacles`).
 """
@@ -114,7 +117,8 @@ class BankReader(ObstaclePatches):
         self._a = np.full((ns, n), lead, dtype=np.int64)
         self._keep, self._frac = np.ones((ns, n)), np.zeros((ns, n))
         self._exact = np.array([st["exact"] for st in self.streams])
-        self._bufs = np.zeros((ns, n, CHUNK * self.w0 + max(st["p"] for st in self.streams) + 1))
+        # Time-major (stream, sample, vehicle): a step reads whole rows over the vehicles.
+        self._bufs = np.zeros((ns, CHUNK * self.w0 + max(st["p"] for st in self.streams) + 1, n))
         for k, st in enumerate(self.streams):
             st["k"] = k  # an index, not views: a pickle would copy views apart from the arrays
         self._plan = [(st["rows"], st["k"], st["p"]) for st in self.streams]
@@ -227,7 +231,7 @@ class BankReader(ObstaclePatches):
         if self.n == 1:  # a single env: 1-D copies
             column = dest[:, 0]
             for rows, s, p in self._plan:
-                column[rows] = bufs[s, 0, k:k + p]
+                column[rows] = bufs[s, k:k + p, 0]
         elif self.compiled and bank_kernel.AVAILABLE:
             bank_kernel.read_rows(bufs, k, self._plan_array, dest)
             if self._obstacles:
@@ -235,7 +239,7 @@ class BankReader(ObstaclePatches):
             return
         else:
             for rows, s, p in self._plan:
-                dest[rows] = bufs[s, :, k:k + p].T
+                dest[rows] = bufs[s, k:k + p]
         if self._obstacles:
             self._add_obstacles(dest, slice(None), tick)
 
@@ -252,7 +256,7 @@ class BankReader(ObstaclePatches):
             bank_kernel.copy_rows(flat, k0, vehicles, self._a, self._keep, self._frac, self._exact,
                                   self._bufs)
             return
-        width = self._bufs.shape[2]
+        width = self._bufs.shape[1]
         for st in self.streams:
             k = st["k"]
             buf = self._bufs[k]
@@ -262,11 +266,11 @@ class BankReader(ObstaclePatches):
                 rows = vehicles[b:b + _BLOCK]
                 z = view[starts[b:b + _BLOCK]]
                 if st["exact"]:
-                    buf[rows] = z
+                    buf[:, rows] = z.T
                 else:
                     part = np.multiply(z[:, :-1], self._keep[k, rows, None])
                     part += z[:, 1:] * self._frac[k, rows, None]
-                    buf[rows] = part
+                    buf[:, rows] = part.T
 
     def direct(self, tick: int, dest: np.ndarray) -> None:
         """:meth:`read` by gathering every sample from the bank (the reference of the tests)."""
