@@ -179,7 +179,8 @@ class Candidate:
                     "mount": {k: values[f"mount.{k}"] for k in MOUNT_MATERIAL if f"mount.{k}" in values}}
         out = dict(values)
         for s in self.specs:
-            if s.floor_is_zero and out[s.name] <= s.lower * (1 + 1e-6):
+            # A value missing (a report of an older catalogue, a first-order lag) stays absent.
+            if s.floor_is_zero and s.name in out and out[s.name] <= s.lower * (1 + 1e-6):
                 out[s.name] = 0.0
         return out
 
@@ -205,10 +206,12 @@ class Candidate:
             return variant.replace(vehicle=vehicle.with_effects({"bump_stop": stops}))
         if self.name == "actuator_lag":
             # The dead time acts on the logged command (exact linear replay); the lag is a state.
-            tau = self.report(values, nominal)["time_constant"]
-            out = variant.replace(delay=variant.delay + self.report(values, nominal)["delay"])
+            rep = self.report(values, nominal)
+            tau, m = rep["time_constant"], rep.get("second_order", 0.0)
+            out = variant.replace(delay=variant.delay + rep["delay"])
             if tau > 0:
-                out = out.replace(vehicle=vehicle.with_effects({"actuator_lag": {"time_constant": tau}}))
+                out = out.replace(vehicle=vehicle.with_effects(
+                    {"actuator_lag": {"time_constant": tau, "second_order": m}}))
             return out
         return variant.replace(vehicle=vehicle.with_effects({self.name: self.report(values, nominal)}))
 
@@ -349,7 +352,11 @@ def build_candidates(nominal: Vehicle, deflection: np.ndarray, has_force: bool,
             scale = dt
             specs = (ParamSpec("time_constant", 2e-4, 0.3, (0.003, 0.01, 0.03), "s", stiff_when_small=True,
                                floor_is_zero=True),
-                     ParamSpec("delay", 1e-4, 0.25, (1e-4, 0.01, 0.03), "s", floor_is_zero=True))
+                     ParamSpec("delay", 1e-4, 0.25, (1e-4, 0.01, 0.03), "s", floor_is_zero=True),
+                     # m of m tau^2 F'' + tau F' + F = u: at the floor (damping ratio 2.2) the
+                     # lag is first order; above it a servo's resonance (m = 1 / (4 zeta^2)).
+                     ParamSpec("second_order", 0.05, 4.0, (0.05, 0.6), "-", stiff_when_small=True,
+                               floor_is_zero=True))
         else:  # mount_viscoelasticity
             if nominal.model == "in_wheel_quarter_car":
                 skipped[name] = "the in-wheel model has its mounts built in"

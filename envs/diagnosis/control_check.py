@@ -66,13 +66,15 @@ DIVERGED_TRAVEL = 1.0
 """Suspension deflection [m] beyond which a closed loop counts as unstable."""
 METRICS = ("a_w", "tyre_load")
 TRUTH_SIGNALS = {"body": "body_disp", "wheel": "wheel_disp", "body_rate": "body_vel",
-                 "wheel_rate": "wheel_vel", "actuator_force": "actuator_force"}
+                 "wheel_rate": "wheel_vel", "actuator_force": "actuator_force",
+                 "actuator_force_rate": "actuator_force_rate"}
 """Model state -> truth signal of :func:`.truth_family.simulate_quarter`'s closed loop."""
 HALF_TRUTH_SIGNALS = {
     "body": "body_disp", "pitch": "pitch", "body_rate": "body_vel", "pitch_rate": "pitch_rate",
     **{f"{m}_{e}{r}": f"{m}_{'vel' if r else 'disp'}_{e}"
        for m in ("wheel", "seat") for e in ("front", "rear") for r in ("", "_rate")},
     **{f"actuator_{e}_force": f"actuator_force_{e}" for e in ("front", "rear")},
+    **{f"actuator_{e}_force_rate": f"actuator_force_rate_{e}" for e in ("front", "rear")},
 }
 """Model state -> truth signal of :func:`.truth_family.simulate_half`'s closed loop."""
 MOUNT_STATES = {"motor": "wheel_disp", "motor_rate": "wheel_vel", "mount_branch_deflection": None} | {

@@ -21,15 +21,13 @@ the parameter is an **equivalent**, defined on the truth's own fit-log motion:
   whose force best matches the truth's over the fit log in least squares (:func:`linear_stop`;
   a progressive stop is matched by a later clearance and a steeper slope, not by its own
   clearance with a secant);
-* actuator (``actuator_lag``): the first-order lag with dead time whose frequency response is
-  closest in least squares to the second-order actuator's (with its dead time) at the command's
-  own tones (:data:`.family_inputs.COMMAND_TONES`, one amplitude each, so this minimises the
-  RMS actuator-force error for the logged command; :func:`equivalent_lag`). Matching the
-  low-frequency moments instead has no real solution for ``zeta < 0.707``, and an underdamped
-  actuator's phase is delay-like: the equivalent dead time exceeds the true one;
-* mount (``mount_viscoelasticity``): the true mounted mass and the ``alpha`` whose catalogue
-  Zener (seed 003 Table 3 rubber: :data:`CATALOGUE_RUBBER`) best matches the truth's complex
-  stiffness over 2-30 Hz in least squares.
+* actuator (``actuator_lag``): the truth's own second-order law with dead time, in the
+  catalogue's form ``m tau^2 F'' + tau F' + F = u(t - delay)``: ``tau = 2 zeta / wn``,
+  ``m = 1 / (4 zeta^2)`` (the law matches);
+* mount (``mount_viscoelasticity``): the true mounted mass and the ``alpha`` of the catalogue
+  Zener (relaxed modulus of seed 003 Table 3 rubber, :data:`CATALOGUE_RUBBER`; its branch
+  fitted too) whose force best matches the truth's on the fit log's mount deflection
+  (:func:`equivalent_mount`); the branch's ``E1`` and ``C1`` are reported, not scored.
 
 "Minimum relevant" rule: a parameter 1-3 % off nominal (or a gain within 3 % of 1) is nominal,
 the expected answer is none for it. The truth's tyre is bilateral unless the case hides
@@ -45,7 +43,6 @@ from typing import Any
 
 import numpy as np
 
-from .family_inputs import COMMAND_TONES
 from .truth_laws import KneeDamper, MaxwellMount, ProgressiveStop, StribeckFriction
 
 CATALOGUE_RUBBER = (5.9814e6, 0.5261e6, 0.0045e6)
@@ -137,9 +134,10 @@ def apply_ingredient(
         wn, zeta = 2 * math.pi * u(8.0, 15.0), u(0.5, 0.8)
         delay = u(0.004, 0.012) if name == "act2_delay" else 0.0
         parts.actuator = (wn, zeta, delay, parts.actuator[3])
-        tau, dead = equivalent_lag(wn, zeta, delay)
-        parts.expected["actuator_lag"] = {"time_constant": tau, "delay": dead}
-        parts.law_matches["actuator_lag"] = False
+        # The catalogue's second-order lag m tau^2 F'' + tau F' + F = u(t - delay) is this law.
+        parts.expected["actuator_lag"] = {"time_constant": 2 * zeta / wn, "delay": delay,
+                                          "second_order": 1 / (4 * zeta**2)}
+        parts.law_matches["actuator_lag"] = True
     elif name in ("reversed", "rescaled", "gain_small"):
         g = {
             "reversed": -u(0.8, 1.25),
@@ -387,23 +385,3 @@ def knee_equivalent(rebound: tuple[np.ndarray, np.ndarray], compression: tuple[n
         return None
     cs = fit(vk, r)[1]
     return cs[0], cs[1], vk, r
-
-
-def equivalent_lag(wn: float, zeta: float, delay: float) -> tuple[float, float]:
-    """``(time_constant, delay)`` [s] of the first-order lag with dead time closest to the
-    actuator ``wn^2 e^(-s delay) / (s^2 + 2 zeta wn s + wn^2)`` (``wn`` [rad/s], ``delay`` [s])
-    at :data:`.family_inputs.COMMAND_TONES`: least squares on the complex responses, from
-    several starts (the problem is not convex in the dead time)."""
-    from scipy.optimize import least_squares
-
-    s = 2j * np.pi * COMMAND_TONES
-    truth = np.exp(-s * delay) * wn**2 / (s**2 + 2 * zeta * wn * s + wn**2)
-
-    def residual(p: np.ndarray) -> np.ndarray:
-        e = np.exp(-s * p[1]) / (p[0] * s + 1) - truth
-        return np.concatenate([e.real, e.imag])
-
-    a = 2 * zeta / wn
-    best = min((least_squares(residual, [t0, d0], bounds=([0.0, 0.0], [1.0, 1.0]))
-                for t0 in (0.25 * a, a) for d0 in (delay, delay + a)), key=lambda r: r.cost)
-    return float(best.x[0]), float(best.x[1])

@@ -162,7 +162,8 @@ def simulate_quarter(
     as a comfort weighting), and at every log sample ``k`` it is called as
     ``controller.command(k, signals, z) -> float`` [N], ``signals`` the truth's physical states
     at that instant (``body_disp``, ``wheel_disp`` [m], ``body_vel``, ``wheel_vel`` [m/s],
-    ``actuator_force`` [N], ``body_acc`` [m/s^2], ``road`` [m] under the tyre) and ``z`` its
+    ``actuator_force`` [N] and its rate ``actuator_force_rate`` [N/s], ``body_acc`` [m/s^2],
+    ``road`` [m] under the tyre) and ``z`` its
     filter states. The command then passes through the corner's actuator law. The issued
     commands are returned as ``command``.
     """
@@ -245,6 +246,7 @@ def simulate_quarter(
                 "body_vel": y[2],
                 "wheel_vel": y[3],
                 "actuator_force": float(row[8]),
+                "actuator_force_rate": y[ix + 1] if dynamic else 0.0,
                 "body_acc": float(row[0]),
                 "road": road[2 * i],
             }
@@ -284,8 +286,8 @@ def simulate_half(
     seat accelerations (``filter_rates(z, (seat_acc_front, seat_acc_rear))``), its ``command``
     returns the (front, rear) commands and ``signals`` holds ``body_disp`` [m], ``pitch`` [rad],
     ``wheel_disp_*``, ``seat_disp_*`` [m], their rates ``body_vel``, ``pitch_rate``,
-    ``wheel_vel_*``, ``seat_vel_*``, ``actuator_force_*`` [N], ``seat_acc_*`` [m/s^2] and
-    ``road_*`` [m] (``*`` = ``front``, ``rear``).
+    ``wheel_vel_*``, ``seat_vel_*``, ``actuator_force_*`` [N], ``actuator_force_rate_*`` [N/s],
+    ``seat_acc_*`` [m/s^2] and ``road_*`` [m] (``*`` = ``front``, ``rear``).
     """
     h = 1.0 / rate
     _check_start(road_half)
@@ -369,6 +371,7 @@ def simulate_half(
             for e, (end, (_, _, act, dynamic, _, _)) in enumerate(zip(("front", "rear"), laws)):
                 held = _command(cmd[e], log_dt, i * h - act.delay - 1e-6 * h)
                 signals[f"actuator_force_{end}"] = y[ix[e]] if dynamic else act.gain * held
+                signals[f"actuator_force_rate_{end}"] = y[ix[e] + 1] if dynamic else 0.0
                 signals[f"seat_acc_{end}"] = float(out[i, e])
                 signals[f"road_{end}"] = road[2 * i][e]
             for e, u in enumerate(controller.command(k, signals, y[iz:])):

@@ -88,8 +88,9 @@ class Variant:
         if self.delay <= 0:
             return self.vehicle
         lag = self.vehicle.effects.actuator_lag
-        tau = lag.time_constant if lag is not None else 0.0
-        return self.vehicle.with_effects({"actuator_lag": {"time_constant": tau, "delay": self.delay}})
+        tau, m = (lag.time_constant, lag.second_order) if lag is not None else (0.0, 0.0)
+        return self.vehicle.with_effects({"actuator_lag": {"time_constant": tau, "delay": self.delay,
+                                                           "second_order": m}})
 
 
 def delayed_command(force: np.ndarray, delay: float, dt: float) -> np.ndarray:

@@ -174,7 +174,13 @@ class TireContact:
 
 @dataclass(frozen=True)
 class ActuatorLag:
-    """First-order lag and pure delay between force command and force: F' = (u(t-delay) - F)/tau."""
+    """Lag and pure delay between force command and force:
+    ``m tau^2 F'' + tau F' + F = u(t - delay)``.
+
+    ``second_order = m = 0`` is the first-order lag ``F' = (u(t-delay) - F)/tau``; ``m > 0`` a
+    second-order actuator (servo valve, motor current loop) of natural frequency
+    ``1 / (tau sqrt(m))`` and damping ratio ``1 / (2 sqrt(m))``, with the force rate a state.
+    """
 
     nonlinear: ClassVar[bool] = False
     """Whether the effect makes the dynamics nonlinear (a lag and a delay are linear); nonlinear effects
@@ -184,10 +190,19 @@ class ActuatorLag:
     """Lag time constant tau [s] (0 = no lag)."""
     delay: float = 0.0
     """Transport delay [s]; realised at the physics step (rounded to whole substeps)."""
+    second_order: float = 0.0
+    """Coefficient ``m`` [-] of ``tau^2 F''`` (0 = first order); needs ``time_constant > 0``."""
 
     def __post_init__(self) -> None:
         _coerce_floats(self)
-        check_positive(self, "time_constant", "delay", allow_zero=True)
+        check_positive(self, "time_constant", "delay", "second_order", allow_zero=True)
+        if self.second_order > 0 and self.time_constant <= 0:
+            raise ValueError("ActuatorLag.second_order > 0 needs time_constant > 0")
+
+    @property
+    def order(self) -> int:
+        """States per actuator: 0 (no lag), 1 (force) or 2 (force and its rate)."""
+        return 0 if self.time_constant <= 0 else 2 if self.second_order > 0 else 1
 
 
 @dataclass(frozen=True)

@@ -151,6 +151,7 @@ class VehicleModel:
         Ga = self.G[list(self.actuator_struts)] if self.actuator_struts else np.zeros((0, n))
         lag = self.effects.actuator_lag
         has_lag = lag is not None and lag.time_constant > 0
+        lag_order = lag.order if lag is not None else 0
         put = object.__setattr__
         put(self, "_struts", np.flatnonzero(struts))
         put(self, "_tires", np.flatnonzero(tires))
@@ -160,6 +161,7 @@ class VehicleModel:
         put(self, "_Ga", Ga)
         put(self, "_minv", 1.0 / self.mass)
         put(self, "_has_lag", has_lag)
+        put(self, "_lag_order", lag_order)
         # Static equilibrium under gravity sets the element preloads (tension positive):
         # nonlinear laws such as lift-off need the absolute force, not just the dynamic part.
         K = (self.G.T * self.k) @ self.G + (self.Gz.T * self.zk0) @ self.Gz
@@ -181,8 +183,7 @@ class VehicleModel:
 
     @property
     def n_states(self) -> int:
-        return 2 * self.n_coords + len(self.zener_names) + (
-            len(self.actuator_names) if self._has_lag else 0)
+        return 2 * self.n_coords + len(self.zener_names) + self._lag_order * len(self.actuator_names)
 
     @property
     def n_road(self) -> int:
@@ -198,6 +199,8 @@ class VehicleModel:
         names += [f"{z}_branch_deflection" for z in self.zener_names]
         if self._has_lag:
             names += [f"{a}_force" for a in self.actuator_names]
+        if self._lag_order == 2:
+            names += [f"{a}_force_rate" for a in self.actuator_names]
         return tuple(names)
 
     @property
@@ -291,9 +294,15 @@ class VehicleModel:
             sdot = (self.zk1 / self.zc1) * (dz - s)
         if self.n_actuators:
             if self._has_lag:
-                fa = x[:, 2 * n + nz:]
-                tau = self.effects.actuator_lag.time_constant
-                fdot = (u - fa) / tau
+                na = self.n_actuators
+                fa = x[:, 2 * n + nz:2 * n + nz + na]
+                lag = self.effects.actuator_lag
+                tau = lag.time_constant
+                if self._lag_order == 2:
+                    fdot = x[:, 2 * n + nz + na:]
+                    fddot = (u - fa - tau * fdot) / (lag.second_order * tau * tau)
+                else:
+                    fdot = (u - fa) / tau
                 lim = self.effects.actuator_limits
                 if not linear and lim is not None and np.isfinite(lim.max_rate):
                     fdot = np.clip(fdot, -lim.max_rate, lim.max_rate)
@@ -306,6 +315,8 @@ class VehicleModel:
             xdot_parts.append(sdot)
         if self.n_actuators and self._has_lag:
             xdot_parts.append(fdot)
+            if self._lag_order == 2:
+                xdot_parts.append(fddot)
         return np.concatenate(xdot_parts, axis=1), acc, q, v, d, dd, f, fa if self.n_actuators else None
 
     def rhs(self, x: np.ndarray, r: np.ndarray, r_dot: np.ndarray, u: np.ndarray | None = None,

@@ -27,8 +27,8 @@ AVAILABLE = njit is not None
 
 # Layout of the effect-parameter vector ``fx`` (flags are 0/1).
 ASYM, C_REB, C_COMP, KNEE, VK, RATIO, FRIC, F_C, V_S, STOP, CLR, K_S, R_CLR, K_R, LIFT, CONTACT, K_C, EXPO, \
-    C_C, RATE, MAX_RATE, TAU = range(22)
-N_FX = 22
+    C_C, RATE, MAX_RATE, TAU, M2 = range(23)
+N_FX = 23
 
 
 def effect_vector(model) -> np.ndarray:
@@ -53,6 +53,7 @@ def effect_vector(model) -> np.ndarray:
         v[LIFT] = 1.0
     if model._has_lag:
         v[TAU] = fx.actuator_lag.time_constant
+        v[M2] = fx.actuator_lag.second_order
         lim = fx.actuator_limits
         if lim is not None and np.isfinite(lim.max_rate):
             v[[RATE, MAX_RATE]] = 1.0, lim.max_rate
@@ -137,7 +138,11 @@ def _rhs_row(x, r, rd, u, G, H, k, c, Gz, zk0, zk1, zc1, Ga, minv, struts, tires
     for a in range(na):
         if lag:
             fa = x[2 * n + nz + a]
-            fdot = (u[a] - fa) / fx[TAU]
+            if fx[M2] > 0.0:
+                fdot = x[2 * n + nz + na + a]
+                out[2 * n + nz + na + a] = (u[a] - fa - fx[TAU] * fdot) / (fx[M2] * fx[TAU] * fx[TAU])
+            else:
+                fdot = (u[a] - fa) / fx[TAU]
             if fx[RATE] > 0.0:
                 fdot = min(max(fdot, -fx[MAX_RATE]), fx[MAX_RATE])
             out[2 * n + nz + a] = fdot

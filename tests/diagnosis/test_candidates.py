@@ -76,3 +76,16 @@ def test_mount_candidate_fits_the_rubber_branch(nominal):
                                              "mount": {"alpha": 0.04, "E1": 2.4e6, "C1": 3.0e4}}
     z = mount.apply(Variant(nominal), values, nominal).vehicle.effects.mount_viscoelasticity.mount
     assert (z.alpha, z.E1, z.C1) == (0.04, 2.4e6, 3.0e4) and z.relaxation_rate == pytest.approx(80.0)
+
+
+def test_actuator_lag_candidate_is_first_or_second_order(nominal):
+    cands, _ = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
+    lag = next(c for c in cands if c.name == "actuator_lag")
+    assert [s.name for s in lag.specs] == ["time_constant", "delay", "second_order"]
+    floor = {"time_constant": 0.01, "delay": 0.004, "second_order": lag.specs[2].lower}
+    first = lag.apply(Variant(nominal), floor, nominal)
+    assert first.vehicle.effects.actuator_lag.order == 1 and first.delay == pytest.approx(0.004)
+    second = lag.apply(Variant(nominal), {**floor, "second_order": 0.6}, nominal)
+    assert second.vehicle.effects.actuator_lag.second_order == 0.6
+    assert second.augmented_vehicle().effects.actuator_lag.second_order == 0.6
+    assert second.vehicle.build().state_names[-1] == "actuator_force_rate"

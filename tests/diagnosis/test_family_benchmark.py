@@ -59,6 +59,22 @@ def test_equivalents_reduce_to_the_catalogue_law(quarter):
     assert expected["coulomb_friction"]["friction_force"] == pytest.approx(0.04 * weight, rel=0.02)
 
 
+def test_a_second_order_actuator_is_the_catalogue_lag_exactly(quarter):
+    # wn^2 / (s^2 + 2 zeta wn s + wn^2) = 1 / (m tau^2 s^2 + tau s + 1):
+    # tau = 2 zeta / wn, m = 1 / (4 zeta^2).
+    vals, weight = nominal_values(quarter)
+    parts = Parts()
+    apply_ingredient("act2_delay", parts, np.random.default_rng(4), {}, vals, weight)
+    wn, zeta, delay, _ = parts.actuator
+    expected, law = answer(parts, _motion(), vals, weight)
+    lag = expected["actuator_lag"]
+    assert law["actuator_lag"] and lag["delay"] == delay > 0
+    s = 2j * np.pi * np.array([0.5, 5.0, 20.0])
+    tau, m = lag["time_constant"], lag["second_order"]
+    truth = wn**2 / (s**2 + 2 * zeta * wn * s + wn**2)
+    np.testing.assert_allclose(1 / (m * tau**2 * s**2 + tau * s + 1), truth, rtol=1e-12)
+
+
 def test_linear_stop_equivalent_of_a_progressive_stop():
     from suspension_gym.envs.diagnosis.truth_cases import linear_stop
     from suspension_gym.envs.diagnosis.truth_laws import ProgressiveStop

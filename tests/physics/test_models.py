@@ -164,6 +164,25 @@ def test_rhs_with_effects_off_equals_state_space():
         np.testing.assert_allclose(model.outputs(x, r, rd, u), x @ ss.C.T + w @ ss.D.T, rtol=1e-12, atol=1e-9)
 
 
+def test_second_order_actuator_lag_transfer():
+    # m tau^2 F'' + tau F' + F = u: the command-to-force response of the states is exactly that.
+    tau, m = 0.015, 0.5
+    model = load_vehicle("carsim_class_a_quarter_car").with_effects(
+        {"actuator_lag": {"time_constant": tau, "second_order": m}}).build()
+    ss = model.state_space()
+    assert ss.states[-2:] == ("actuator_force", "actuator_force_rate")
+    i_f, i_u = ss.states.index("actuator_force"), ss.inputs.index("actuator_command")
+    for w in (3.0, 60.0, 400.0):
+        x = np.linalg.solve(1j * w * np.eye(len(ss.states)) - ss.A, ss.B[:, i_u])
+        assert x[i_f] == pytest.approx(1.0 / (m * tau**2 * (1j * w) ** 2 + tau * 1j * w + 1.0), rel=1e-10)
+    poles = np.linalg.eigvals(ss.A)
+    wn, zeta = 1 / (tau * np.sqrt(m)), 1 / (2 * np.sqrt(m))
+    assert np.min(np.abs(poles - wn * (-zeta + 1j * np.sqrt(1 - zeta**2)))) < 1e-6 * wn
+    with pytest.raises(ValueError, match="second_order"):
+        load_vehicle("carsim_class_a_quarter_car").with_effects({"actuator_lag": {"time_constant": 0.0,
+                                                                                   "second_order": 0.5}})
+
+
 def test_frf_matches_simulated_sine_steady_state():
     from suspension_gym.envs.sim.run import simulate
 

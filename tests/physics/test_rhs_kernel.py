@@ -21,6 +21,11 @@ CASES = [
     ("carsim_class_a_in_wheel_s400", {k: v for k, v in ALL_EFFECTS.items() if k != "mount_viscoelasticity"}),
 ]
 
+SECOND_ORDER = {**LIMITED, "actuator_lag": {"time_constant": 0.012, "delay": 0.004, "second_order": 0.6}}
+"""A second-order actuator (force and force-rate states) under the slew limit."""
+CASES += [("carsim_class_a_quarter_car", SECOND_ORDER),
+          ("ford_ka_ice_half_car", {k: v for k, v in SECOND_ORDER.items() if k != "mount_viscoelasticity"})]
+
 
 def _random_inputs(model, n, seed):
     rng = np.random.default_rng(seed)
@@ -46,7 +51,7 @@ def test_compiled_rhs_equals_numpy(vehicle, effects, monkeypatch):
     np.testing.assert_allclose(compiled / scale, plain / scale, rtol=0, atol=1e-13)
 
 
-@pytest.mark.parametrize("vehicle,effects", CASES[:4])
+@pytest.mark.parametrize("vehicle,effects", [*CASES[:4], CASES[7]])
 def test_compiled_rk4_step_equals_numpy(vehicle, effects, monkeypatch):
     model = load_vehicle(vehicle).with_effects(effects).build()
     sim = Simulator(model, 0.01, method="rk4")
@@ -68,7 +73,8 @@ DELAYED = {**LIMITED, "actuator_lag": {"time_constant": 0.0, "delay": 0.007}}
 """A dead time without a lag state: the slew limit then acts on the per-substep commands."""
 
 
-@pytest.mark.parametrize("vehicle,effects", [*CASES[:4], ("carsim_class_a_quarter_car", DELAYED), CASES[5]])
+@pytest.mark.parametrize("vehicle,effects",
+                         [*CASES[:4], ("carsim_class_a_quarter_car", DELAYED), CASES[5], *CASES[7:]])
 def test_compiled_trajectory_equals_step_loop(vehicle, effects, monkeypatch):
     """One compiled loop over a whole log = the same steps one call at a time in numpy (delay
     history, slew limit, applied force and the state carried out included)."""
