@@ -75,6 +75,39 @@ def _read_rows(bufs, k, plan, dest):
                 row[i] = src[i]
 
 
+def _copy_side(flat, k0, rows, first, keep, frac, exact, side, slot0):
+    """:func:`_copy_rows` of a reset's vehicles ``rows`` into the vehicle-major side buffer,
+    ``side[s, slot0 + b, j]``: a vehicle's samples are a run of a few cache lines there, where
+    a column of the time-major buffer is a cache line per sample."""
+    n_streams, _, width = side.shape
+    for b in range(rows.shape[0]):
+        i, m = rows[b], slot0 + b
+        for s in range(n_streams):
+            p = k0[b] + first[s, i]
+            row = side[s, m]
+            if exact[s]:
+                for j in range(width):
+                    row[j] = flat[p + j]
+            else:
+                kk, tt = keep[s, i], frac[s, i]
+                for j in range(width):
+                    q = p + j
+                    row[j] = flat[q] * kk + flat[q + 1] * tt
+
+
+def _read_side(side, k, plan, fresh, count, dest):
+    """Overwrite the columns of the vehicles reset during the chunk, ``fresh[m]`` for
+    ``m < count`` in the order of their resets, with their samples in the side buffer (as
+    :func:`_read_rows`)."""
+    for m in range(count):
+        i = fresh[m]
+        for q in range(plan.shape[0]):
+            start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
+            row = side[s, m]
+            for j in range(p):
+                dest[start + j * step, i] = row[k + j]
+
+
 def _unready(on, off, ready, tick, todo):
     """Vehicles whose obstacle a window reaches at ``tick`` and whose patch is not made yet,
     into ``todo``; returns their number."""
@@ -111,7 +144,9 @@ def _add_patches(dest, tick, on, off, t0, steps, w0, g0, patch, whole, frac, exa
 if AVAILABLE:
     copy_rows = njit(cache=True)(_copy_rows)
     read_rows = njit(cache=True)(_read_rows)
+    copy_side = njit(cache=True)(_copy_side)
+    read_side = njit(cache=True)(_read_side)
     unready = njit(cache=True)(_unready)
     add_patches = njit(cache=True)(_add_patches)
 else:
-    copy_rows = read_rows = unready = add_patches = None
+    copy_rows = read_rows = copy_side = read_side = unready = add_patches = None

@@ -146,6 +146,11 @@ class BankReader(ObstaclePatches):
         self._empty = np.zeros(0)
         self._empty2 = np.zeros((0, 0))
         self._todo = np.empty(n, dtype=np.int64)
+        # The vehicles reset during the current chunk (compiled batch): their samples in a
+        # vehicle-major side buffer, read over their columns of the time-major one.
+        self._side = None
+        self._fresh = np.empty(n, dtype=np.int64)
+        self._n_fresh = 0
 
     # --- reset ---------------------------------------------------------------------------
     def draw(self, rng: np.random.Generator) -> EpisodeDraw:
@@ -201,7 +206,7 @@ class BankReader(ObstaclePatches):
             self._place(placed, tick0)
         self._obstacles = int(np.count_nonzero(self.off >= 0))
         if self._tau0 is not None and tick0 < self._tau0 + CHUNK:
-            self._copy(cols, self._tau0)  # the rest of this chunk for the new episodes
+            self._copy_new(cols, self._tau0)  # the rest of this chunk for the new episodes
         if self._obstacles and np.any(self.on[cols] <= tick0):  # an obstacle under a wheel at t = 0
             window = np.empty((self._rows, len(cols)))
             self._fill(window, cols, tick0)
@@ -224,16 +229,22 @@ class BankReader(ObstaclePatches):
         if tau0 is None or not tau0 <= tick < tau0 + CHUNK:
             self._tau0 = tau0 = tick
             self._copy(slice(None), tick)
+            self._n_fresh = 0
             if self._obstacles and self.n > 1:
                 self._patches_ahead(tick, tick + CHUNK)
         k = (tick - tau0) * self.w0
         bufs = self._bufs
+        if self._n_fresh and not (self.compiled and bank_kernel.AVAILABLE):  # switched off since
+            self._copy(self._fresh[:self._n_fresh].copy(), tau0)
+            self._n_fresh = 0
         if self.n == 1:  # a single env: 1-D copies
             column = dest[:, 0]
             for rows, s, p in self._plan:
                 column[rows] = bufs[s, k:k + p, 0]
         elif self.compiled and bank_kernel.AVAILABLE:
             bank_kernel.read_rows(bufs, k, self._plan_array, dest)
+            if self._n_fresh:
+                bank_kernel.read_side(self._side, k, self._plan_array, self._fresh, self._n_fresh, dest)
             if self._obstacles:
                 self._add_compiled(dest, tick)
             return
@@ -242,6 +253,27 @@ class BankReader(ObstaclePatches):
                 dest[rows] = bufs[s, k:k + p]
         if self._obstacles:
             self._add_obstacles(dest, slice(None), tick)
+
+    def _copy_new(self, cols: np.ndarray, tau0: int) -> None:
+        """:meth:`_copy` of a reset's vehicles ``cols``: into the side buffer on the compiled
+        path of a batch (a reset's column of the time-major buffer would take a cache line per
+        sample: 0.1 ms for 20 quarter cars), else into the row buffers."""
+        m = self._n_fresh
+        if not (self.compiled and bank_kernel.AVAILABLE and self.n > 1 and m + len(cols) <= self.n):
+            if m:  # the side buffer is full: its vehicles into the rows
+                self._copy(self._fresh[:m].copy(), tau0)
+                self._n_fresh = 0
+            self._copy(cols, tau0)
+            return
+        if self._side is None:
+            self._side = np.zeros((self._bufs.shape[0], self.n, self._bufs.shape[1]))
+        k0 = np.minimum(tau0 - self.t0[cols], self.T)
+        k0 *= self.w0
+        k0 += self.base[cols]
+        bank_kernel.copy_side(self.bank.flat, k0, cols, self._a, self._keep, self._frac, self._exact,
+                              self._side, m)
+        self._fresh[m:m + len(cols)] = cols
+        self._n_fresh = m + len(cols)
 
     def _copy(self, cols, tau0: int) -> None:
         """Fill the stream rows of vehicles ``cols`` with the samples of steps ``tau0`` to

@@ -198,6 +198,38 @@ def test_chunked_read_equals_the_direct_gather_through_resets(env_id, compiled, 
     assert resets > n
 
 
+@pytest.mark.parametrize("env_id", [QC2, HC2])
+def test_side_buffer_of_a_chunks_resets_is_the_direct_gather(env_id, monkeypatch):
+    """Vehicles reset during a chunk are read from the side buffer (their columns of the
+    time-major rows overwritten), also when one resets again in the chunk and when more
+    resets than vehicles fill it (then they go to the rows): the bank gather bit for bit."""
+    pytest.importorskip("numba")
+    from suspension_gym.envs.gym.bank_reader import BankReader
+
+    n = 6
+    env = gym.make_vec(env_id, num_envs=n, road_bank=SMALL, road={"obstacle_probability": 0.5},
+                       termination={"travel_limit": 0.004}, episode_length=0.2)
+    env.reset(seed=4)
+    core = env.unwrapped.core
+    ring = core.ring
+    copies = []
+    copy = BankReader._copy
+    monkeypatch.setattr(BankReader, "_copy", lambda self, cols, tau0: copies.append(
+        isinstance(cols, slice)) or copy(self, cols, tau0))
+    window = np.empty_like(core.plant.window)
+    held = np.where(np.arange(n)[:, None] % 2, 1.0, -1.0) * np.ones((n, core.na))
+    side = 0
+    for _ in range(96):
+        tick = core.tick
+        ring.direct(tick, window)
+        ring.read(tick, core.plant.window)
+        np.testing.assert_array_equal(core.plant.window, window)
+        before = ring._n_fresh
+        env.step(held)
+        side += ring._n_fresh > before
+    assert side > 5 and copies.count(False) > 0, (side, copies.count(False))
+
+
 def test_evaluation_rollouts_drive_the_held_out_bank(monkeypatch):
     """rollout() (periodic evaluation, benchmarks, suites) reads another bank than training."""
     from suspension_gym.agents import envtools
