@@ -141,6 +141,40 @@ def _add_patches(dest, tick, on, off, t0, steps, w0, g0, patch, whole, frac, exa
                 dest[j, i] += patch[i, j0] * (1.0 - t) + patch[i, j1] * t
 
 
+_PCG64 = np.random.PCG64  # the bit generator of Gymnasium's seeding (seeding.np_random)
+_uniform_fill = None
+
+
+def uniforms(rngs: list, k: int) -> np.ndarray | None:
+    """``rng.random(k)`` of every generator of ``rngs``, as rows (M, k), in one compiled pass:
+    the same numbers (PCG64's own ``next_double``, which ``Generator.random`` calls), and each
+    generator's state advanced as that call advances it; None where numba is missing or a
+    generator is not PCG64 (the caller draws in Python). A call from Python costs about 1.4 us
+    a generator (load ~3), this about 0.2 us; compiled at the first call (about 0.6 s: a
+    function pointer is a constant of the code, which numba does not cache)."""
+    global _uniform_fill
+    if not AVAILABLE:
+        return None
+    addrs = np.empty(len(rngs), dtype=np.uint64)
+    for j, rng in enumerate(rngs):
+        bits = rng.bit_generator
+        if type(bits) is not _PCG64:
+            return None
+        addrs[j] = bits.ctypes.state_address
+    if _uniform_fill is None:
+        next_double = _PCG64().ctypes.next_double  # one C function for every PCG64
+
+        def fill(addrs, out):
+            for i in range(out.shape[0]):
+                for j in range(out.shape[1]):
+                    out[i, j] = next_double(addrs[i])
+
+        _uniform_fill = njit(fill)
+    out = np.empty((len(rngs), k))
+    _uniform_fill(addrs, out)
+    return out
+
+
 if AVAILABLE:
     copy_rows = njit(cache=True)(_copy_rows)
     read_rows = njit(cache=True)(_read_rows)

@@ -168,6 +168,27 @@ class BankReader(ObstaclePatches):
         offset = self._starts[b] + min(int(u2 * size), size - 1)
         return EpisodeDraw(self._classes[c], speeds[s], None, self.roads.obstacle(rng, speeds[s], u3), offset)
 
+    def draws(self, rngs: list[np.random.Generator]) -> list[EpisodeDraw]:
+        """``[draw(rng) for rng in rngs]``, the first ``random(4)`` of every generator in one
+        compiled pass (:func:`.bank_kernel.uniforms`) where they are more than a few: the same
+        numbers, and the same operations on them, vehicle by vehicle."""
+        k = 4 if self._obstacle_draw else 3
+        u = bank_kernel.uniforms(rngs, k) if len(rngs) >= 4 else None
+        if u is None:
+            return [self.draw(rng) for rng in rngs]
+        nc, ns = len(self._classes), len(self._speeds)
+        c = np.minimum((u[:, 0] * nc).astype(np.int64), nc - 1)
+        s = np.minimum((u[:, 1] * ns).astype(np.int64), ns - 1)
+        b = c * ns + s
+        size = self.bank.sizes[b]
+        offset = (self.bank.starts[b] + np.minimum((u[:, 2] * size).astype(np.int64), size - 1)).tolist()
+        speed = self.speeds[s].tolist()
+        p = self.roads.config.obstacle_probability
+        u3 = u[:, 3].tolist() if k == 4 else [1.0] * len(rngs)
+        classes = [self._classes[i] for i in c.tolist()]
+        return [EpisodeDraw(cls, v, None, self.roads.obstacle(rng, v, x) if x < p else None, o)
+                for cls, v, o, x, rng in zip(classes, speed, offset, u3, rngs)]
+
     def start(self, cols: np.ndarray, tick0: int, draws: list[EpisodeDraw]) -> np.ndarray:
         """Start the episodes ``draws`` of vehicles ``cols`` at tick ``tick0``; returns the road
         under each wheel at t = 0 (M, n_road)."""

@@ -159,7 +159,7 @@ class BatchedSuspension(EpisodeQueries):
         """
         cols = np.asarray(cols, dtype=np.int64)
         if self._bank:
-            draws = [self.ring.draw(rng) for rng in rngs]
+            draws = self.ring.draws(rngs)
             r0 = self.ring.start(cols, first_tick, draws)
         else:
             drawn = [self.roads.draw(rng) for rng in rngs]
