@@ -51,6 +51,24 @@ def test_truth_closed_loop_matches_the_project_simulator(nominal, road, lqr):
     assert abs(pred["a_w"] / weak["a_w"] - 1) > 0.01
 
 
+def test_second_order_actuator_closed_loop_matches_the_truth(nominal, road):
+    # The LQR designed on a second-order actuator reads the truth's force and force rate; the
+    # truth's own law (wn, zeta) is the catalogue's m tau^2 F'' + tau F' + F = u exactly.
+    wn, zeta = 2 * math.pi * 10.0, 0.6
+    lagged = nominal.with_effects({"actuator_lag": {"time_constant": 2 * zeta / wn,
+                                                    "second_order": 1 / (4 * zeta**2)}})
+    ctrl = cc.design(lagged)
+    assert {"actuator_force", "actuator_force_rate"} <= set(ctrl.states)
+    source = dict(zip(ctrl.states, cc.TruthController(ctrl)._source))
+    assert source["actuator_force_rate"] == ("signal", "actuator_force_rate")
+    parts = Parts()
+    parts.actuator = (wn, zeta, 0.0, 1.0)
+    pred, true = cc.predict(ctrl, lagged, road), cc.truth_run(ctrl, build_truth(parts, nominal), road)
+    assert pred["stable"] and true["stable"]
+    assert abs(pred["a_w"] / true["a_w"] - 1) < 2e-3
+    assert abs(pred["tyre_load"] / true["tyre_load"] - 1) < 2e-3
+
+
 def test_prediction_table_end_to_end(nominal, road):
     truth = _truth(nominal, 0.3)  # a rescaled command: the diagnosis found the gain
     out = cc.control_check(truth, nominal, Variant(nominal, gain=0.3), road)
