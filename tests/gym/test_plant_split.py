@@ -38,3 +38,30 @@ def test_split_batch_equals_the_single_envs(tracker, rng):
     sync = gym.make_vec(HC, num_envs=n, vectorization_mode="sync", **kw)
     tracker.add(native.reset(seed=4)[0], sync.reset(seed=4)[0], "reset obs")
     tracker.step_both(native, sync, rng.uniform(-1, 1, (70, n, 2)))
+
+
+def test_one_blas_call_equals_the_column_blocks(monkeypatch):
+    """With BLAS on one thread the product is one call: the column blocks' results exactly
+    (the maps of the quarter and half car, 4096 vehicles), and only then."""
+    from suspension_gym.envs.gym import plant
+
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    monkeypatch.delenv("GOTO_NUM_THREADS", raising=False)
+    assert plant._blas_threads_env() == "1"
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "2")  # OpenBLAS's own variable first
+    assert plant._blas_threads_env() == "2"
+    rng = np.random.default_rng(3)
+    calls = []
+    matmul = np.matmul
+    monkeypatch.setattr(plant.np, "matmul", lambda *a, **k: calls.append(1) or matmul(*a, **k))
+    for env_id in ("suspension_gym/QuarterCar-v0", HC):
+        M = gym.make_vec(env_id, num_envs=2).unwrapped.core.plant.M
+        x = rng.normal(size=(M.shape[1], 4096))
+        got = {}
+        for one in (True, False):
+            monkeypatch.setattr(plant, "_ONE_THREAD", one)
+            calls.clear()
+            got[one] = plant.matmul_columns(M, x, np.empty((M.shape[0], 4096)))
+            assert (len(calls) == 1) == one
+        np.testing.assert_array_equal(got[True], got[False])
