@@ -121,6 +121,10 @@ class BankReader(ObstaclePatches):
         self._bufs = np.zeros((ns, CHUNK * self.w0 + max(st["p"] for st in self.streams) + 1, n))
         for k, st in enumerate(self.streams):
             st["k"] = k  # an index, not views: a pickle would copy views apart from the arrays
+        # Per interpolated channel: its streams and the sample of each stream's first point.
+        self._firsts = {c: [(st["k"], int(np.flatnonzero(pattern[1] == st["r"])[0]))
+                            for st in self.streams if st["channel"] == c]
+                        for c, pattern in self._pattern.items()}
         self._plan = [(st["rows"], st["k"], st["p"]) for st in self.streams]
         self._plan_array = np.array([(r.start, r.step or 1, k, p) for r, k, p in self._plan], dtype=np.int64)
         self._tau0 = None
@@ -215,12 +219,9 @@ class BankReader(ObstaclePatches):
             frac[:, cols] = t
             j = base + a[0]
             r0[:, c] = flat[j] * (1.0 - t[0]) + flat[j + 1] * t[0]  # the read's arithmetic
-            for st in self.streams:
-                if st["channel"] == c:
-                    first = int(np.flatnonzero(r == st["r"])[0])
-                    k = st["k"]
-                    self._a[k, cols], self._frac[k, cols] = a[first], t[first]
-                    self._keep[k, cols] = 1.0 - t[first]
+            for k, first in self._firsts[c]:
+                self._a[k, cols], self._frac[k, cols] = a[first], t[first]
+                self._keep[k, cols] = 1.0 - t[first]
         self.on[cols], self.off[cols] = _NEVER, -1
         placed = [(int(cols[k]), d) for k, d in enumerate(draws) if d.obstacle is not None]
         if placed:
@@ -228,7 +229,7 @@ class BankReader(ObstaclePatches):
         self._obstacles = int(np.count_nonzero(self.off >= 0))
         if self._tau0 is not None and tick0 < self._tau0 + CHUNK:
             self._copy_new(cols, self._tau0)  # the rest of this chunk for the new episodes
-        if self._obstacles and np.any(self.on[cols] <= tick0):  # an obstacle under a wheel at t = 0
+        if placed and np.any(self.on[cols] <= tick0):  # an obstacle under a wheel at t = 0
             window = np.empty((self._rows, len(cols)))
             self._fill(window, cols, tick0)
             row = 0

@@ -177,7 +177,11 @@ class BatchedSuspension(EpisodeQueries):
                 self.plant.set_rows(slice(i, i + 1), state, speeds[k:k + 1], block, asm_i)
                 self.static_loads[:, i] = sim.model.static_tire_loads
         elif self._eq is not None:
-            block = self._eq @ np.vstack([r0.T, speeds[None, :], np.ones((1, cols.size))])
+            g = np.empty((self.nr + 2, cols.size))  # [r0; speed; 1]
+            g[:self.nr] = r0.T
+            g[self.nr] = speeds
+            g[self.nr + 1] = 1.0
+            block = self._eq @ g
             self.plant.set_rows(cols, None, speeds, block)
         else:
             state, block = initial_block(self.asm.sim, self.layout, r0, speeds)
