@@ -18,12 +18,19 @@ linear-Gaussian model do not depend on the data, so the exact time-varying Kalma
 after an episode's first measurement are computed once (they converge within ~``N`` steps)
 and the filter is a few small matrix products per step for a whole batch.
 
-The output is the observation with the preview elements replaced by the filtered estimate
-``C d`` in the sensor's own format (the road ``k dt`` ahead of the wheel ``L`` steps ago minus
-the road under it then), so a controller for the raw sensor reads it unchanged. What the
-filter knows: the sensor's height noise and latency (design inputs, as for
-:mod:`.preview_noise`) and a design road intensity (default: :func:`.preview_noise.design_intensity`,
-the mean over the env's road distribution). The distance error is not modelled.
+The output is the observation with the preview elements replaced by the filtered estimate,
+realigned on the wheel now: element ``k`` is the estimated road ``k dt`` ahead of the wheel
+now minus the road under it now (the sensor's reference point is ``L`` steps behind the
+wheel, so the increments between them are summed away, as :class:`~.preview.LQRPreviewPolicy`
+does with its latency compensation). The last ``L`` elements lie beyond what the sensor has
+seen: they hold the farthest estimate (the future increments' mean is zero). So the fused
+observation reads like an ideal sensor's preview whatever the sensor's noise and latency,
+and the ideal-sensor preview LQR applied to it is the certainty-equivalent controller of
+this model (``fused-preview``, :class:`FusedPreviewPolicy`). What the filter knows: the
+sensor's height noise and latency (design inputs, as for :mod:`.preview_noise`) and a design
+road intensity (default: :func:`.preview_noise.design_intensity`, the mean over the env's
+road distribution). The distance error is not modelled. Without height noise the filter is
+exact (the increments are the differences of one reading) and only realigns.
 
 Latency at the episode start: the env fills the preview delay line with the first
 measurement, so the first ``L`` steps repeat it; the filter holds its first estimate over
@@ -47,16 +54,19 @@ def kalman_gains(n: int, sigma: float, increment_var: float, tol: float = 1e-12)
     """Kalman gains ``(k, n, n)`` of the shift-register preview model, one per measurement
     since the episode's first (index 0: from the prior ``d ~ N(0, increment_var I)``).
 
-    ``sigma`` [m]: height noise of each element; ``increment_var`` [m^2]: variance of one road
-    increment (``q dt``). The last gain is the stationary one (relative change below ``tol``).
+    ``sigma`` [m]: height noise of each element (0: one gain, the exact inverse of the
+    reading); ``increment_var`` [m^2]: variance of one road increment (``q dt``). The last gain
+    is the stationary one (relative change below ``tol``).
     """
     if n < 1:
         raise ValueError(f"the preview needs at least one element, got {n}")
-    if not (sigma > 0 and np.isfinite(sigma)):
-        raise ValueError(f"height noise sigma must be positive [m], got {sigma!r}")
+    if not (sigma >= 0 and np.isfinite(sigma)):
+        raise ValueError(f"height noise sigma must be >= 0 [m], got {sigma!r}")
     if not (increment_var > 0 and np.isfinite(increment_var)):
         raise ValueError(f"increment_var must be positive [m^2], got {increment_var!r}")
     C = np.tril(np.ones((n, n)))
+    if sigma == 0:  # an exact reading: the increments are its differences, whatever came before
+        return np.linalg.inv(C)[None]
     R = sigma ** 2 * np.eye(n)
     P = increment_var * np.eye(n)  # prior of the first measurement: white increments
     gains = []
@@ -79,16 +89,21 @@ class PreviewFusion:
     the previews ``(dt, ..., N dt)`` of a sensor with ``latency_steps`` steps of latency.
 
     :meth:`reset` starts the episodes of some rows from their first observation, :meth:`__call__`
-    takes each later observation; both return the observations with the previews filtered.
+    takes each later observation; both return the observations with the previews filtered
+    and, with ``align`` (default), realigned on the wheel now (else in the sensor's format:
+    relative to the road under the wheel ``L`` steps ago). :attr:`d`: the estimated
+    increments [m] of the window ahead of the sensor's reference point, per row.
     """
 
-    def __init__(self, index: np.ndarray, sigma: float, increment_var: float, latency_steps: int) -> None:
+    def __init__(self, index: np.ndarray, sigma: float, increment_var: float, latency_steps: int,
+                 align: bool = True) -> None:
         self.index = np.asarray(index, dtype=int)
         self.n = self.index.size
         if latency_steps < 0:
             raise ValueError(f"latency_steps must be >= 0, got {latency_steps}")
         self.lag = int(latency_steps)
         self.sigma, self.increment_var = float(sigma), float(increment_var)
+        self.align = bool(align)
         self.gains = kalman_gains(self.n, self.sigma, self.increment_var)
         self._gains_t = np.ascontiguousarray(self.gains.transpose(0, 2, 1))
         self.d = np.zeros((0, self.n))
@@ -96,7 +111,16 @@ class PreviewFusion:
 
     def _out(self, obs: np.ndarray, rows: np.ndarray | slice) -> np.ndarray:
         out = np.array(obs, dtype=np.float32, copy=True)
-        out[..., self.index] = np.cumsum(self.d[rows], axis=-1)
+        d = self.d[rows]
+        c = np.cumsum(d, axis=-1)
+        if self.align:
+            # The reference point is min(age, L) steps behind the wheel: the delay line starts
+            # full of the first reading, taken at the wheel.
+            behind = np.minimum(self.age[rows], self.lag)[:, None]
+            c = np.concatenate([np.zeros((d.shape[0], 1)), c], axis=1)
+            ahead = np.minimum(behind + np.arange(1, self.n + 1), self.n)
+            c = np.take_along_axis(c, ahead, axis=1) - np.take_along_axis(c, behind, axis=1)
+        out[..., self.index] = c
         return out
 
     def reset(self, obs: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
@@ -143,29 +167,31 @@ def preview_index(env: Any) -> np.ndarray:
 
 
 def fusion_for_env(env: Any, road_intensity: float | None = None) -> PreviewFusion | None:
-    """The filter of ``env``'s preview sensor (None for a sensor without height noise: nothing
-    to fuse); ``road_intensity`` [m^2/s] defaults to :func:`.preview_noise.design_intensity`."""
+    """The filter of ``env``'s preview sensor (None for a sensor without height noise and
+    latency: nothing to fuse or realign); ``road_intensity`` [m^2/s] defaults to
+    :func:`.preview_noise.design_intensity`."""
     from .preview_noise import design_intensity
 
     core = envtools.core_of(env)
     sensor, dt = core.options.preview_sensor, float(core.options.dt)
     index = preview_index(env)
-    if sensor.height_noise == 0:
+    if sensor.height_noise == 0 and sensor.latency == 0:
         return None
     q = design_intensity(env) if road_intensity is None else float(road_intensity)
     return PreviewFusion(index, float(sensor.height_noise), q * dt, round(sensor.latency / dt))
 
 
 class FusedPreviewPolicy(Policy):
-    """A preview controller reading the filtered preview (:class:`PreviewFusion`) instead of the
-    raw one: ``lqr-preview`` (latency compensated, ideal-sensor gain) by default, named
-    ``fused-preview``. Its episodes start at :meth:`reset` (every row together, as in
-    :func:`~.rollout.rollout`): the first :meth:`act` after it starts the filter."""
+    """A preview controller reading the filtered, realigned preview (:class:`PreviewFusion`)
+    instead of the raw one: the ideal-sensor ``lqr-preview`` of the whole horizon (no latency
+    compensation: the filter realigns) by default, named ``fused-preview``. Its episodes
+    start at :meth:`reset` (every row together, as in :func:`~.rollout.rollout`): the first
+    :meth:`act` after it starts the filter."""
 
     def __init__(self, inner: Any = None, name: str = "fused-preview") -> None:
         from .preview import LQRPreviewPolicy
 
-        self.inner = LQRPreviewPolicy() if inner is None else inner
+        self.inner = LQRPreviewPolicy(compensate_latency=False) if inner is None else inner
         self.name = name
         self.env_kwargs = dict(self.inner.env_kwargs)
         self.fusion: PreviewFusion | None = None

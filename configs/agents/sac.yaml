@@ -412,8 +412,12 @@ QuarterCarPreview-v0-comfort-residual:
 # (observation: fused_preview, agents/preview_fusion.py): every road point is measured ~25
 # times on its way in, and a Kalman filter in the road frame (the sensor's height noise and
 # latency known, the road a random walk of the task's mean intensity) combines the readings
-# before the network sees them. Plain SAC otherwise (no classical controller in the action):
-# the settings of QuarterCarPreview-v0-comfort above.
+# and realigns them on the wheel now before the network sees them. Plain SAC otherwise (no
+# classical controller in the action): the settings of QuarterCarPreview-v0-comfort above.
+# Validation (16 episodes): best -219.9 at 20k (seed 0), -213.9 at 15k (seed 1); both runs
+# drift after it (final -232.5 / -243.8: travel 25 -> 40 mm, a_w flat or up), freezing the
+# observation statistics at 10k did not change that (seed 1: the same -239 at 17.5k), so the
+# best evaluation ships.
 QuarterCarPreview-v0-comfort-fused:
   env: suspension_gym/QuarterCarPreview-v0
   n_timesteps: 40000

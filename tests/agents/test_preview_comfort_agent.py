@@ -21,7 +21,7 @@ ENV = "suspension_gym/QuarterCarPreview-v0"
 # damper's (0.55 of passive), tyre load 1.07 x passive's (0.56 and 1.08 on these six);
 # preview_comfort_ideal: 38 % below (0.48), 0.91 x; preview_comfort_residual (noisy-preview
 # itself, below): 39 % below (0.47), 1.03 x; preview_comfort_fused (plain SAC reading the
-# filtered preview): 38 % below (0.49 on these six), 0.95 x.
+# filtered, realigned preview): 37 % below (0.49 on these six), 0.90 x.
 AGENTS = {"preview_comfort": (0.6, 1.15), "preview_comfort_ideal": (0.53, 1.0),
           "preview_comfort_residual": (0.52, 1.1), "preview_comfort_fused": (0.53, 1.0)}
 
@@ -87,8 +87,8 @@ def test_the_shipped_residual_is_noisy_preview_on_its_observations():
 
 
 def test_the_fused_agent_reads_the_filtered_preview_and_needs_it():
-    """The same network fed the raw sensor (its observation head switched off) loses a quarter
-    of its reward: what it learnt is a controller for the filtered preview."""
+    """The same network fed the raw sensor (its observation head switched off) loses half its
+    reward: what it learnt is a controller for the filtered, realigned preview."""
     pytest.importorskip("stable_baselines3")
     from suspension_gym.agents.learned import load_agent
 
@@ -100,4 +100,4 @@ def test_the_fused_agent_reads_the_filtered_preview_and_needs_it():
         fused = rollout(ENV, agent, seeds, _task("preview_comfort_fused"))
         agent.observation = "raw"
         raw = rollout(ENV, agent, seeds, _task("preview_comfort_fused"))
-    assert np.mean(fused.reward) > 1.2 * np.mean(raw.reward)  # rewards are negative: -207 vs -263
+    assert np.mean(fused.reward) > 1.5 * np.mean(raw.reward)  # rewards are negative: -203 vs -407

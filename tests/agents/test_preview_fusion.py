@@ -64,43 +64,69 @@ def test_the_gains_converge_and_a_late_sensor_holds_its_first_reading():
     gains = kalman_gains(25, 0.002, 2e-5)
     assert 10 < len(gains) < 400
     np.testing.assert_allclose(gains[-1], gains[-2], atol=1e-9)
-    f = PreviewFusion(np.arange(3), 0.002, 2e-5, latency_steps=2)
-    first = f.reset(np.array([[0.01, 0.02, 0.03]]))
-    other = np.array([[0.5, 0.5, 0.5]])
+    first_reading, other = np.array([[0.01, 0.03, 0.06]]), np.array([[0.5, 0.5, 0.5]])
+    f = PreviewFusion(np.arange(3), 0.002, 2e-5, latency_steps=2, align=False)
+    first = f.reset(first_reading)
     for _ in range(2):  # the env repeats its first measurement for the latency's L steps
         np.testing.assert_array_equal(f(other), first)
     assert not np.allclose(f(other), first)  # step L + 1: a new measurement
+    # Realigned, the same estimate moves one element per step towards the wheel, the far end
+    # holding the last estimated height.
+    g = PreviewFusion(np.arange(3), 0.002, 2e-5, latency_steps=2)
+    np.testing.assert_array_equal(g.reset(first_reading), first)
+    c = first[0]
+    np.testing.assert_allclose(g(other)[0], [c[1] - c[0], c[2] - c[0], c[2] - c[0]], rtol=1e-6)
+    np.testing.assert_allclose(g(other)[0], [c[2] - c[1]] * 3, rtol=1e-6)
     with pytest.raises(ValueError, match="sigma"):
-        kalman_gains(3, 0.0, 1e-5)
+        kalman_gains(3, -1.0, 1e-5)
     with pytest.raises(ValueError, match="observation must be one of"):
         check_observation("stacked")
 
 
-def test_on_the_env_sensor_it_halves_the_preview_error():
-    """Same seeds, same roads: the noisy sensor's preview filtered against the same sensor
-    without height noise (its latency and distance error kept: those are not noise)."""
-    n, steps = 8, 300
-    noisy, clean = _env(n, **COMFORT), _env(n, **COMFORT, preview_sensor={"distance_error": 0.05,
-                                                                       "latency": 0.02})
+def _run_pair(noisy, clean, n, steps=300, skip=30):
     fusion = fusion_for_env(noisy)
-    idx = fusion.index
     o_noisy, _ = noisy.reset(seed=TEST_SEED)
     o_clean, _ = clean.reset(seed=TEST_SEED)
-    fused = fusion.reset(o_noisy)
-    raw_err, fused_err = [], []
+    fusion.reset(o_noisy)
     zero = np.zeros((n, 1), dtype=np.float32)
+    rows = []
     for t in range(steps):
         o_noisy, *_ = noisy.step(zero)
         o_clean, *_ = clean.step(zero)
         fused = fusion(o_noisy)
-        if t > 30:
-            raw_err.append(o_noisy[:, idx] - o_clean[:, idx])
-            fused_err.append(fused[:, idx] - o_clean[:, idx])
-    raw, fz = (np.sqrt(np.mean(np.square(e), axis=(0, 1))) for e in (raw_err, fused_err))
-    np.testing.assert_allclose(raw, 0.002, rtol=0.1)  # the sensor's 2 mm
-    assert np.all(fz[:10] < 0.4 * raw[:10])  # the near road, read ~15-25 times
-    assert np.all(fz < raw)
-    assert fusion_for_env(_env(1, preview_sensor={})) is None  # an ideal sensor: nothing to fuse
+        if t >= skip:
+            rows.append((o_noisy, o_clean, fused))
+    return fusion, [np.array(x) for x in zip(*rows)]
+
+
+def test_without_noise_it_realigns_a_late_preview_exactly():
+    """The 20 ms late preview, realigned, is the current one: the same road read by a sensor
+    without latency (same seeds, same roads), the last two elements beyond what it saw."""
+    n = 4
+    fusion, (raw, clean, fused) = _run_pair(_env(n, preview_sensor={"latency": 0.02}),
+                                            _env(n, preview_sensor={}), n, steps=60, skip=2)
+    idx = fusion.index
+    assert fusion.lag == 2 and not np.allclose(raw[..., idx], clean[..., idx], atol=1e-4)
+    np.testing.assert_allclose(fused[..., idx[:-2]], clean[..., idx[:-2]], atol=2e-6)
+    np.testing.assert_array_equal(fused[..., idx[-1]], fused[..., idx[-3]])
+    assert fusion_for_env(_env(1, preview_sensor={})) is None  # an ideal sensor: nothing to do
+
+
+def test_on_the_env_sensor_it_cuts_the_preview_error():
+    """The default sensor's preview filtered and realigned against a sensor without noise and
+    latency (same distance error, same seeds, same roads), and the raw preview realigned as
+    lqr-preview does (p_{L+j} - p_L): the noise of the near road, read ~20 times, mostly gone."""
+    n = 8
+    fusion, (raw, clean, fused) = _run_pair(_env(n, **COMFORT),
+                                            _env(n, **COMFORT, preview_sensor={"distance_error": 0.05}), n)
+    idx, lag = fusion.index, fusion.lag
+    near = idx[:-lag]
+    truth = clean[..., near]
+    raw_err = (raw[..., idx[lag:]] - raw[..., idx[lag - 1:lag]]) - truth
+    rms = [np.sqrt(np.mean(np.square(e), axis=(0, 1))) for e in (raw_err, fused[..., near] - truth)]
+    np.testing.assert_allclose(rms[0], 0.002 * np.sqrt(2), rtol=0.15)  # two readings of 2 mm noise
+    assert np.all(rms[1][:10] < 0.3 * rms[0][:10])
+    assert np.all(rms[1] < rms[0])
 
 
 def test_the_fused_preview_lqr_beats_the_raw_one_on_the_noisy_sensor():
