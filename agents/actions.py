@@ -38,6 +38,12 @@ preview task's noisy, late sensor, designed on the env the head is built for. Th
 layer starts at zero, so the untrained agent *is* that controller. It needs the full state
 and the previews ``(dt, ..., T)`` in the observation (the preview task's defaults: 0.25 s).
 
+``fused_preview_residual``: the output is added to the action of ``fused-preview``
+(:class:`~.preview_fusion.FusedPreviewPolicy`): the ideal-sensor preview LQR of the whole
+preview span applied to the observation the head is given, which must be the fused preview
+(``observation: fused_preview``: filtered and realigned on the wheel now, :mod:`.preview_fusion`).
+The output layer starts at zero, so the untrained agent *is* that controller.
+
 The transform belongs to the agent (its action head), not to the environment: baselines keep
 driving the env with absolute commands, and a saved agent applies it by itself at
 evaluation (:class:`~.learned.SB3Policy`).
@@ -54,10 +60,10 @@ import numpy as np
 from . import envtools
 
 ACTION_MODES = ("absolute", "increment", "lqr_residual", "passive_residual", "passive_mpc_residual",
-                "noisy_preview_residual")
+                "noisy_preview_residual", "fused_preview_residual")
 PASSIVE_BASE_MODES = ("passive_residual", "passive_mpc_residual")
 """Modes whose car carries the task's optimised passive damper (:func:`passive_base`)."""
-ZERO_START_MODES = (*PASSIVE_BASE_MODES, "noisy_preview_residual")
+ZERO_START_MODES = (*PASSIVE_BASE_MODES, "noisy_preview_residual", "fused_preview_residual")
 """Modes whose network output layer starts at zero (:func:`zero_residual`): the untrained agent
 is its base."""
 
@@ -143,6 +149,27 @@ class NoisyPreviewResidualAction:
         return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
 
 
+class FusedPreviewResidualAction:
+    """``env action = clip(lqr_preview(fused obs) + scale * a, -1, 1)`` (:mod:`.preview_fusion`)."""
+
+    def __init__(self, env: Any, scale: float = 1.0) -> None:
+        from .preview import LQRPreviewPolicy
+
+        options = envtools.core_of(env).options
+        if not options.preview_times:
+            raise ValueError("action: fused_preview_residual needs the previews in the observation "
+                             "(preview_times: (dt, ..., T))")
+        # The fused preview is realigned already: no latency compensation on top of it.
+        self.base = LQRPreviewPolicy(max(options.preview_times), float(options.dt),
+                                     name="fused-preview-base", compensate_latency=False)
+        self.base.reset(env)
+        self.scale = float(scale)
+
+    def __call__(self, action: np.ndarray, fused_obs: np.ndarray) -> np.ndarray:
+        base = self.base.act(np.asarray(fused_obs, dtype=np.float64))
+        return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
+
+
 def passive_base(env_id: str, env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
     """The ``passive_residual`` base of a task: its reward-optimised passive damper, JSON-ready.
 
@@ -215,12 +242,13 @@ def action_transform(mode: str | None, env: Any, residual_scale: float | None = 
         return PassiveResidualAction(scale)
     env = _suspension_env(env)
     core = envtools.core_of(env)
-    if mode in ("lqr_residual", "passive_mpc_residual", "noisy_preview_residual"):
+    if mode in ("lqr_residual", "passive_mpc_residual", "noisy_preview_residual", "fused_preview_residual"):
         if not core.options.full_state:
             raise ValueError(f"action: {mode} needs the full state in the observation "
                              "(full_state: true)")
         head = {"lqr_residual": LQRResidualAction, "passive_mpc_residual": MPCResidualAction,
-                "noisy_preview_residual": NoisyPreviewResidualAction}[mode]
+                "noisy_preview_residual": NoisyPreviewResidualAction,
+                "fused_preview_residual": FusedPreviewResidualAction}[mode]
         return head(env, scale)
     names = list(core.layout.obs_names)
     index = np.array([i for i, n in enumerate(names) if n.startswith("actuator_force")], dtype=int)

@@ -35,7 +35,8 @@ RUN_KEYS: dict[str, str] = {
     "checkpoint_freq": "environment steps between checkpoints (0: only at the end)",
     "action_noise": "TD3/SAC: {type: normal|ornstein_uhlenbeck, sigma: float}",
     "action": "what the network output means: absolute (default), increment, lqr_residual, "
-              "passive_residual, passive_mpc_residual or noisy_preview_residual (agents.actions)",
+              "passive_residual, passive_mpc_residual, noisy_preview_residual or fused_preview_residual "
+              "(agents.actions)",
     "critic_burn_in": "environment steps before the actor's weights start to learn (critic only until then)",
     "residual_scale": "residual actions: the network output times this is added to the base (default 1)",
     "observation": "what the network reads: raw (default) or fused_preview, the preview filtered over "

@@ -140,7 +140,9 @@ class Trainer:
         self.progress = progress
         self.total = int(self.hp.get("n_timesteps", 200_000))
         self.action_mode = check_mode(self.hp.get("action"))
-        check_observation(self.hp.get("observation"))
+        observation = check_observation(self.hp.get("observation"))
+        if self.action_mode == "fused_preview_residual" and observation != "fused_preview":
+            raise ValueError("action: fused_preview_residual needs observation: fused_preview")
         self.base_damper: dict[str, Any] | None = None
         """``passive_*residual``: the optimised damper the agent acts on (:func:`.actions.passive_base`)."""
         self.agent_kwargs = self.env_kwargs

@@ -444,3 +444,42 @@ QuarterCarPreview-v0-comfort-fused:
   eval_freq: 2500
   eval_episodes: 16
   checkpoint_freq: 50000
+
+# The same agent as a residual on fused-preview (action: fused_preview_residual, the
+# ideal-sensor preview LQR on the fused preview: the certainty-equivalent controller of the
+# filter's model). Residual recipe of QuarterCarPreview-v0-comfort-residual: output x 0.03
+# (+-45 N), zero-initialised output layer (the untrained agent is fused-preview), critic alone
+# for the first 20k steps, observation statistics frozen after the 5k warm-up, [64, 64] actor,
+# learning rate lin_3e-5.
+QuarterCarPreview-v0-comfort-fused-residual:
+  env: suspension_gym/QuarterCarPreview-v0
+  n_timesteps: 50000
+  n_envs: 4
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: false}
+  normalize_until: 5000
+  observation: fused_preview
+  action: fused_preview_residual
+  residual_scale: 0.03
+  critic_burn_in: 20000
+  env_kwargs:
+    observations: [body_acc, wheel_acc, susp_defl, susp_vel, tire_defl, body_vel, body_acc_w, speed]
+    full_state: true
+    reward: {road_holding: 0.1, effort: 0.3}
+  train_env_kwargs:
+    termination: {travel: penalize}
+    reward: {travel: 10.0}
+  learning_rate: lin_0.00003
+  buffer_size: 100000
+  batch_size: 256
+  gamma: 0.98
+  tau: 0.01
+  train_freq: 1
+  gradient_steps: 2
+  learning_starts: 5000
+  ent_coef: auto_0.01
+  target_entropy: -3.0
+  policy_kwargs: {net_arch: {pi: [64, 64], qf: [64, 64]}}
+  eval_freq: 2500
+  eval_episodes: 16
+  checkpoint_freq: 10000

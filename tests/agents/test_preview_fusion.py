@@ -175,3 +175,43 @@ def test_the_training_wrapper_restarts_a_row_at_its_auto_reset():
         np.testing.assert_allclose(infos[i]["terminal_observation"], expected[i], rtol=1e-6, atol=1e-9)
     np.testing.assert_allclose(obs, ref.reset(tap.obs), rtol=1e-6)  # the new episode: a restart
     assert not np.allclose(obs[:, ref.index], expected[:, ref.index])
+
+
+SHORT = {"full_state": True, "preview_times": tuple(round(0.01 * k, 2) for k in range(1, 7)),
+         "preview_sensor": {"height_noise": 0.002, "latency": 0.02}, "episode_length": 1.0}
+
+
+def test_the_fused_residual_agent_is_fused_preview_in_training_and_after_loading(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from suspension_gym.agents.catalog import task_kwargs
+    from suspension_gym.agents.learned import load_agent
+    from suspension_gym.agents.preview import LQRPreviewPolicy
+    from suspension_gym.agents.rollout import rollout
+    from suspension_gym.agents.training import Trainer, resolve_config
+
+    hp = resolve_config("sac", ENV, key="QuarterCarPreview-v0-comfort-fused-residual",
+                        overrides={"n_timesteps": 200, "n_envs": 2})
+    assert hp["action"] == "fused_preview_residual" and hp["observation"] == "fused_preview"
+    hp["env_kwargs"] = {**hp["env_kwargs"], **SHORT}  # a short preview: a fast design
+    hp.update({"eval_freq": 0, "checkpoint_freq": 0, "learning_starts": 100, "buffer_size": 1000,
+               "batch_size": 32})
+    with pytest.raises(ValueError, match="needs observation: fused_preview"):
+        Trainer("sac", {**hp, "observation": "raw"}, tmp_path / "bad", progress=False)
+    trainer = Trainer("sac", hp, tmp_path / "run", progress=False)
+    trainer.setup()
+    np.testing.assert_array_equal(trainer.model.predict(trainer.venv.reset(), deterministic=True)[0], 0.0)
+    trainer.save()
+    trainer.write_config()
+    agent = load_agent(tmp_path / "run")
+    assert agent.action_mode == "fused_preview_residual" and agent.observation == "fused_preview"
+    task = task_kwargs(hp["env_kwargs"])
+    seeds = [8_000_000, 8_000_001]
+    base = FusedPreviewPolicy(LQRPreviewPolicy(horizon=0.06, compensate_latency=False))
+    base.env_kwargs = {**base.env_kwargs, **trainer.agent_kwargs}  # the agent's observation set
+    ref = rollout(ENV, base, seeds, task)
+    for policy in (trainer.policy(), agent):
+        got = rollout(ENV, policy, seeds, task)
+        np.testing.assert_array_equal(got.reward, ref.reward)
+    # Without the filter the same head is another (worse) controller.
+    raw = rollout(ENV, LQRPreviewPolicy(horizon=0.06, compensate_latency=False), seeds, task)
+    assert np.all(raw.reward != ref.reward)
