@@ -230,28 +230,33 @@ def test_side_buffer_of_a_chunks_resets_is_the_direct_gather(env_id, monkeypatch
     assert side > 5 and copies.count(False) > 0, (side, copies.count(False))
 
 
-@pytest.mark.parametrize("probability", [0.5, 0.0])
-def test_batched_draws_are_the_draws_one_by_one(probability, monkeypatch):
-    """A reset's draws in one compiled pass: the same episodes as draw() generator by
-    generator, each generator left where draw() leaves it (Gymnasium seeding); another bit
+@pytest.mark.parametrize("road", [{"obstacle_probability": 0.5}, {"obstacle_probability": 0.0},
+                                  {"obstacle_probability": 0.7, "obstacle_types": ("pothole",)}])
+def test_batched_draws_are_the_draws_one_by_one(road, monkeypatch):
+    """A reset's first draws in one compiled pass, the obstacles' after them: the same
+    episodes as draw() generator by generator over three resets, each generator left where
+    draw() leaves it, its buffered half output included (Gymnasium seeding); another bit
     generator than PCG64 is drawn in Python."""
     pytest.importorskip("numba")
     from gymnasium.utils import seeding
 
     from suspension_gym.envs.gym import bank_kernel
 
-    env = gym.make_vec(QC2, num_envs=2, road_bank=SMALL, road={"obstacle_probability": probability})
+    env = gym.make_vec(QC2, num_envs=2, road_bank=SMALL, road=road)
     ring = env.unwrapped.core.ring
     compiled = []
     uniforms = bank_kernel.uniforms
-    monkeypatch.setattr(bank_kernel, "uniforms", lambda r, k: compiled.append(uniforms(r, k)) or compiled[-1])
+    monkeypatch.setattr(bank_kernel, "uniforms", lambda *a: compiled.append(uniforms(*a)) or compiled[-1])
     fast = [seeding.np_random(s)[0] for s in range(40)]
     slow = [seeding.np_random(s)[0] for s in range(40)]
-    assert ring.draws(fast) == [ring.draw(rng) for rng in slow]
+    placed = 0
+    for _ in range(3):
+        got = ring.draws(fast)
+        assert got == [ring.draw(rng) for rng in slow]
+        placed += sum(d.obstacle is not None for d in got)
     assert compiled[0] is not None
-    assert [r.random() for r in fast] == [r.random() for r in slow]
-    if probability:
-        assert sum(d.obstacle is not None for d in ring.draws(fast)) > 5
+    assert [r.bit_generator.state for r in fast] == [r.bit_generator.state for r in slow]
+    assert (placed > 30) == (road["obstacle_probability"] > 0)
     other = [np.random.Generator(np.random.Philox(s)) for s in range(6)]
     expect = [ring.draw(np.random.Generator(np.random.Philox(s))) for s in range(6)]
     assert ring.draws(other) == expect and compiled[-1] is None
