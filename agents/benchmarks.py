@@ -34,6 +34,10 @@ residual
 preview_      preview_comfort reading the fused preview      the same; against fused-preview
 comfort_      (observation: fused_preview, default sensor)   (paired interval)
 fused
+preview_      the same as a residual on fused-preview        the same; against fused-preview
+comfort_      (action: fused_preview_residual)               (paired interval)
+fused_
+residual
 ============  =============================================  ==============================
 
 The preview experiments also score ``noisy-preview`` (:mod:`.preview_noise`): the best
@@ -75,6 +79,7 @@ EXPERIMENTS: dict[str, str] = {
     "preview_comfort_ideal": "QuarterCarPreview-v0-comfort-ideal",
     "preview_comfort_residual": "QuarterCarPreview-v0-comfort-residual",
     "preview_comfort_fused": "QuarterCarPreview-v0-comfort-fused",
+    "preview_comfort_fused_residual": "QuarterCarPreview-v0-comfort-fused-residual",
 }
 """Experiment name -> key in configs/agents/sac.yaml."""
 BASELINES = ("passive", "optimised-passive", "optimised-passive-comfort", "optimised-passive-road-holding",
