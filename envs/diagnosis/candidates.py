@@ -175,8 +175,7 @@ class Candidate:
             scale = values[self.specs[0].name] / _nominal_value(nominal, self.fields[0])
             return {f: _nominal_value(nominal, f) * scale for f in self.fields}
         if self.name == "mount_viscoelasticity":
-            return {"mounted_mass": values["mounted_mass"],
-                    "mount": {k: values[f"mount.{k}"] for k in MOUNT_MATERIAL if f"mount.{k}" in values}}
+            return {"mounted_mass": values["mounted_mass"], "mount": mount_report(values)}
         out = dict(values)
         for s in self.specs:
             # A value missing (a report of an older catalogue, a first-order lag) stays absent.
@@ -254,25 +253,45 @@ def _side_quantiles(deflection: np.ndarray, sign: float) -> np.ndarray:
     return np.append(np.quantile(side, [0.5, 0.85, 0.93, 0.97, 0.99]), side.max())
 
 
-MOUNT_MATERIAL = ("alpha", "E1", "C1")
-"""Fitted fields of the mount's :class:`~suspension_gym.envs.physics.params.ZenerMount` (``E0``
-stays the catalogue rubber's: ``alpha`` carries the static stiffness)."""
+MOUNT_RATE_FLOOR = 20.0
+"""Slowest relaxation rate ``E1 / C1`` [1/s] fitted: a branch relaxing slower than the body's
+motion (about 3 Hz) acts as static stiffness in a log and would trade with ``alpha``."""
 
 
 def mount_material_specs() -> tuple[ParamSpec, ParamSpec]:
-    """The mount rubber's Maxwell branch: modulus ``E1`` [Pa] and dissipation ``C1`` [Pa s].
+    """The mount rubber's Maxwell branch: modulus ``mount.E1`` [Pa] and relaxation rate
+    ``mount.relaxation_rate`` = ``E1 / C1`` [1/s] (reported as ``C1`` [Pa s]).
 
     Rubbers differ in loss far more than one compound's master curve says (a filled rubber's
-    loss angle at 10 Hz is 2-10x seed 003's): the branch's stiffness and relaxation rate
-    ``E1 / C1`` are fitted with the geometric factor. Bounds: ``E1`` from 1 % to 3x the relaxed
-    modulus, relaxation rates from a few to thousands of rad/s.
+    loss angle at 10 Hz is 2-10x seed 003's): the branch's stiffness and relaxation rate are
+    fitted with the geometric factor. Bounds: ``E1`` from 1 % to 3x the relaxed modulus, the
+    rate from :data:`MOUNT_RATE_FLOOR` (hard) to 5000 1/s.
     """
     from ..physics.params import ZenerMount
 
     rubber = ZenerMount(alpha=1.0)
-    e0, e1, c1 = rubber.E0, rubber.E1, rubber.C1
+    e0, e1 = rubber.E0, rubber.E1
     return (ParamSpec("mount.E1", 0.01 * e0, 3.0 * e0, (e1, 0.4 * e0), "Pa"),
-            ParamSpec("mount.C1", 0.01 * e0 / 5000.0, 3.0 * e0 / 5.0, (c1, 0.4 * e0 / 80.0), "Pa s"))
+            ParamSpec("mount.relaxation_rate", MOUNT_RATE_FLOOR, 5000.0, (rubber.relaxation_rate, 50.0),
+                      "1/s", hard=(True, False)))
+
+
+def mount_report(values: dict[str, float]) -> dict[str, float]:
+    """The :class:`~suspension_gym.envs.physics.params.ZenerMount` fields of fitted mount values
+    (``alpha``, and ``E1``, ``C1`` when the branch was fitted)."""
+    out = {"alpha": values["mount.alpha"]}
+    if "mount.E1" in values:
+        out["E1"] = values["mount.E1"]
+        out["C1"] = values["mount.E1"] / values["mount.relaxation_rate"]
+    return out
+
+
+def mount_values(mount: dict[str, float]) -> dict[str, float]:
+    """The inverse of :func:`mount_report`: fit values of a reported ``mount`` mapping."""
+    out = {"mount.alpha": float(mount["alpha"])}
+    if "E1" in mount and "C1" in mount:
+        out |= {"mount.E1": float(mount["E1"]), "mount.relaxation_rate": float(mount["E1"] / mount["C1"])}
+    return out
 
 
 def _speed_quantiles(deflection: np.ndarray, dt: float) -> np.ndarray:

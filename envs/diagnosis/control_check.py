@@ -345,7 +345,7 @@ def variant_from_selected(nominal: Vehicle, selected: dict[str, dict]) -> Varian
     The inverse of :meth:`.candidates.Candidate.report` for the vehicle and actuator
     candidates; sensor candidates are left out (the controller sees true states).
     """
-    from .candidates import build_candidates
+    from .candidates import build_candidates, mount_values
 
     cands, _ = build_candidates(nominal, np.array([-0.05, 0.05]), True)
     by_name = {c.name: c for c in cands}
@@ -359,8 +359,7 @@ def variant_from_selected(nominal: Vehicle, selected: dict[str, dict]) -> Varian
         if cand.kind == "parameter":
             values = {cand.specs[0].name: float(params[cand.fields[0]])}
         elif name == "mount_viscoelasticity":
-            values = {"mounted_mass": params["mounted_mass"],
-                      **{f"mount.{k}": v for k, v in params["mount"].items()}}
+            values = {"mounted_mass": params["mounted_mass"], **mount_values(params["mount"])}
         else:
             values = dict(params)
         variant = cand.apply(variant, values, nominal)

@@ -70,8 +70,10 @@ def test_mount_candidate_fits_the_rubber_branch(nominal):
     # The mount's loss is fitted with its geometric factor: E1 [Pa] and C1 [Pa s] reach the model.
     cands, _ = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
     mount = next(c for c in cands if c.name == "mount_viscoelasticity")
-    assert [s.name for s in mount.specs] == ["mounted_mass", "mount.alpha", "mount.E1", "mount.C1"]
-    values = {"mounted_mass": 12.0, "mount.alpha": 0.04, "mount.E1": 2.4e6, "mount.C1": 3.0e4}
+    names = ["mounted_mass", "mount.alpha", "mount.E1", "mount.relaxation_rate"]
+    assert [s.name for s in mount.specs] == names
+    assert mount.specs[3].hard[0] and mount.specs[3].lower == 20.0  # a slower branch is static stiffness
+    values = {"mounted_mass": 12.0, "mount.alpha": 0.04, "mount.E1": 2.4e6, "mount.relaxation_rate": 80.0}
     assert mount.report(values, nominal) == {"mounted_mass": 12.0,
                                              "mount": {"alpha": 0.04, "E1": 2.4e6, "C1": 3.0e4}}
     z = mount.apply(Variant(nominal), values, nominal).vehicle.effects.mount_viscoelasticity.mount
