@@ -7,6 +7,7 @@ from suspension_gym.envs.config import load_vehicle
 from suspension_gym.envs.diagnosis.candidates import CANDIDATE_NAMES, build_candidates
 from suspension_gym.envs.diagnosis.variant import Variant
 from suspension_gym.envs.physics.effects import EFFECT_TYPES, make_effect
+from suspension_gym.envs.physics.params import ZenerMount
 
 ISSUE_CANDIDATES = {"damper_asymmetry", "damper_knee", "coulomb_friction", "bump_stop", "rebound_stop",
                     "tire_liftoff", "actuator_lag", "mount_viscoelasticity", "unsprung_mass_error",
@@ -67,17 +68,17 @@ def test_half_car_parameter_error_scales_both_axles():
 
 
 def test_mount_candidate_fits_the_rubber_branch(nominal):
-    # The mount's loss is fitted with its geometric factor: E1 [Pa] and C1 [Pa s] reach the model.
+    # The branch's modulus E1 [Pa] is fitted with the geometric factor; C1 keeps the catalogue
+    # rubber's relaxation rate.
     cands, _ = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
     mount = next(c for c in cands if c.name == "mount_viscoelasticity")
-    names = ["mounted_mass", "mount.alpha", "mount.E1", "mount.relaxation_rate"]
-    assert [s.name for s in mount.specs] == names
-    assert mount.specs[3].hard[0] and mount.specs[3].lower == 20.0  # a slower branch is static stiffness
-    values = {"mounted_mass": 12.0, "mount.alpha": 0.04, "mount.E1": 2.4e6, "mount.relaxation_rate": 80.0}
+    assert [s.name for s in mount.specs] == ["mounted_mass", "mount.alpha", "mount.E1"]
+    values = {"mounted_mass": 12.0, "mount.alpha": 0.04, "mount.E1": 2.4e6}
+    rate = ZenerMount(alpha=1.0).relaxation_rate
     assert mount.report(values, nominal) == {"mounted_mass": 12.0,
-                                             "mount": {"alpha": 0.04, "E1": 2.4e6, "C1": 3.0e4}}
+                                             "mount": {"alpha": 0.04, "E1": 2.4e6, "C1": 2.4e6 / rate}}
     z = mount.apply(Variant(nominal), values, nominal).vehicle.effects.mount_viscoelasticity.mount
-    assert (z.alpha, z.E1, z.C1) == (0.04, 2.4e6, 3.0e4) and z.relaxation_rate == pytest.approx(80.0)
+    assert (z.alpha, z.E1) == (0.04, 2.4e6) and z.relaxation_rate == pytest.approx(rate)
 
 
 def test_actuator_lag_candidate_is_first_or_second_order(nominal):
