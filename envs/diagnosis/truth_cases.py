@@ -24,10 +24,10 @@ the parameter is an **equivalent**, defined on the truth's own fit-log motion:
 * actuator (``actuator_lag``): the truth's own second-order law with dead time, in the
   catalogue's form ``m tau^2 F'' + tau F' + F = u(t - delay)``: ``tau = 2 zeta / wn``,
   ``m = 1 / (4 zeta^2)`` (the law matches);
-* mount (``mount_viscoelasticity``): the true mounted mass and the ``alpha`` of the catalogue
-  Zener (relaxed modulus of seed 003 Table 3 rubber, :data:`CATALOGUE_RUBBER`; its branch
-  fitted too) whose force best matches the truth's on the fit log's mount deflection
-  (:func:`equivalent_mount`); the branch's ``E1`` and ``C1`` are reported, not scored.
+* mount (``mount_viscoelasticity``): the true mounted mass and the catalogue Zener (seed 003
+  Table 3 rubber's relaxed modulus and relaxation rate, :data:`CATALOGUE_RUBBER`; ``alpha`` and
+  the branch modulus ``E1`` free) whose force best matches the truth's on the fit log's mount
+  deflection (:func:`equivalent_mount`).
 
 "Minimum relevant" rule: a parameter 1-3 % off nominal (or a gain within 3 % of 1) is nominal,
 the expected answer is none for it. The truth's tyre is bilateral unless the case hides
@@ -242,31 +242,25 @@ def equivalent_alpha(mount: MaxwellMount, band: tuple[float, float] = (2.0, 30.0
 
 
 def equivalent_mount(mount: MaxwellMount, deflection: np.ndarray, dt: float) -> dict[str, float]:
-    """The catalogue Zener mount (``alpha`` [m], ``E1`` [Pa], ``C1`` [Pa s]; the catalogue
-    rubber's ``E0``) whose force best matches ``mount``'s on the fit log's mount deflection.
+    """The catalogue Zener mount (``alpha`` [m], branch modulus ``E1`` [Pa]; the catalogue
+    rubber's ``E0`` and relaxation rate ``E1 / C1``, so ``C1`` [Pa s] follows) whose force best
+    matches ``mount``'s on the fit log's mount deflection, the form the diagnosis fits.
 
     ``deflection``: mounted mass relative to the wheel [m], sampled every ``dt`` [s]. Least
     squares of the force over the log (Parseval: the complex-stiffness error weighted by the
     deflection's spectrum, so the answer is exact in frequency and weighs the band the mount
-    actually works in), from the one-parameter :func:`equivalent_alpha` start.
+    actually works in); linear in ``alpha E0`` and ``alpha E1``.
     """
-    from scipy.optimize import least_squares
-
     e0, e1, c1 = CATALOGUE_RUBBER
+    rate = e1 / c1
     spec = np.fft.rfft(np.asarray(deflection, dtype=float) - np.mean(deflection))[1:]
     jw = 1j * 2 * np.pi * np.fft.rfftfreq(len(deflection), dt)[1:]
     target = mount.complex_stiffness(jw.imag) * spec
-    scale = float(np.sqrt(np.mean(np.abs(target) ** 2)))
-
-    def residual(theta: np.ndarray) -> np.ndarray:
-        k0, k1, c = np.exp(theta)
-        r = ((k0 + k1 * jw / (jw + k1 / c)) * spec - target) / scale
-        return np.concatenate([r.real, r.imag])
-
-    a0 = equivalent_alpha(mount)
-    k0, k1, c = np.exp(least_squares(residual, np.log([a0 * e0, a0 * e1, a0 * c1]), xtol=1e-12).x)
-    alpha = k0 / e0
-    return {"alpha": float(alpha), "E1": float(k1 / alpha), "C1": float(c / alpha)}
+    basis = np.column_stack([spec, jw / (jw + rate) * spec])
+    a = np.vstack([basis.real, basis.imag])
+    k0, k1 = np.linalg.lstsq(a, np.concatenate([target.real, target.imag]), rcond=None)[0]
+    alpha = float(k0 / e0)
+    return {"alpha": alpha, "E1": float(k1 / alpha), "C1": float(k1 / alpha / rate)}
 
 
 def answer(
@@ -326,11 +320,10 @@ def answer(
         if dt is None:
             raise ValueError("a mount's answer needs the fit signals' sample interval dt [s]")
         d = np.concatenate([f["mount_defl"] for f in fit])
-        # Scored: the mass and the static stiffness. A one-branch Zener's E1 and C1 fitted to a
-        # two-branch mount depend on how the errors are weighted (the outputs' fit and this
-        # force-domain equivalent differ by 40-50 % in C1), so they are reported, not scored.
-        alpha = equivalent_mount(mount, d, dt)["alpha"]
-        expected["mount_viscoelasticity"] = {"mounted_mass": mm, "mount": {"alpha": alpha}}
+        eq = equivalent_mount(mount, d, dt)
+        # C1 follows E1 at the catalogue's relaxation rate: the fitted values are alpha and E1.
+        expected["mount_viscoelasticity"] = {"mounted_mass": mm,
+                                             "mount": {"alpha": eq["alpha"], "E1": eq["E1"]}}
         law["mount_viscoelasticity"] = False
     for p in PARAMS:
         s = parts.scale[p]

@@ -100,14 +100,15 @@ def test_equivalent_alpha_of_a_catalogue_shaped_mount_is_alpha():
 
 
 def test_equivalent_mount_recovers_a_zener_and_fits_two_branches():
-    # Any other rubber with one branch is recovered exactly (alpha, E1, C1), on any deflection.
-    e0 = CATALOGUE_RUBBER[0]
-    z = ZenerMount(alpha=0.03, E1=0.45 * e0, C1=0.45 * e0 / 70.0)
+    # A rubber of the catalogue's relaxation rate but another branch modulus is recovered
+    # exactly (alpha, E1, C1), on any deflection.
+    e0, e1, c1 = CATALOGUE_RUBBER
+    z = ZenerMount(alpha=0.03, E1=0.45 * e0, C1=0.45 * e0 * c1 / e1)
     d = np.convolve(np.random.default_rng(3).standard_normal(4000), np.ones(8) / 8, "same") * 1e-3
     one = MaxwellMount(z.static_stiffness, ((z.branch_stiffness, z.relaxation_rate),))
     got = equivalent_mount(one, d, 1e-3)
     assert got == pytest.approx({"alpha": z.alpha, "E1": z.E1, "C1": z.C1}, rel=1e-6)
-    # Two branches: the three-parameter Zener's force error is far below the catalogue shape's.
+    # Two branches: the fitted branch's force error is far below the catalogue shape's.
     two = MaxwellMount(2.5e5, ((1.0e5, 60.0), (6e4, 450.0)))
     f = np.fft.rfftfreq(d.size, 1e-3)[1:]
     spec = np.fft.rfft(d - d.mean())[1:]
