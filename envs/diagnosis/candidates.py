@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..config import Vehicle
+from .mount_specs import mount_material_specs, mount_report
 from .variant import Variant
 
 PARAMETER_FIELDS: dict[str, dict[str, tuple[str, ...]]] = {
@@ -251,42 +252,6 @@ def _side_quantiles(deflection: np.ndarray, sign: float) -> np.ndarray:
     if side.size < 8:
         return np.full(6, 0.01)
     return np.append(np.quantile(side, [0.5, 0.85, 0.93, 0.97, 0.99]), side.max())
-
-
-def mount_material_specs() -> tuple[ParamSpec]:
-    """The mount rubber's Maxwell-branch modulus ``mount.E1`` [Pa], at the catalogue rubber's
-    relaxation rate ``E1 / C1`` (``C1`` follows ``E1``).
-
-    Rubbers differ in loss far more than one compound's master curve says (a filled rubber's
-    loss angle at 10 Hz is 2-10x seed 003's), so the branch's stiffness is fitted with the
-    geometric factor; its rate stays seed 003's (117 1/s, 19 Hz): a free rate ran to slow
-    branches that act as static stiffness in a log and trade with ``alpha``. Bounds: 1 % to 3x
-    the relaxed modulus.
-    """
-    from ..physics.params import ZenerMount
-
-    rubber = ZenerMount(alpha=1.0)
-    return (ParamSpec("mount.E1", 0.01 * rubber.E0, 3.0 * rubber.E0, (rubber.E1, 0.4 * rubber.E0), "Pa"),)
-
-
-def mount_report(values: dict[str, float]) -> dict[str, float]:
-    """The :class:`~suspension_gym.envs.physics.params.ZenerMount` fields of fitted mount values
-    (``alpha``, and ``E1``, ``C1`` when the branch was fitted)."""
-    from ..physics.params import ZenerMount
-
-    out = {"alpha": values["mount.alpha"]}
-    if "mount.E1" in values:
-        out["E1"] = values["mount.E1"]
-        out["C1"] = values["mount.E1"] / ZenerMount(alpha=1.0).relaxation_rate
-    return out
-
-
-def mount_values(mount: dict[str, float]) -> dict[str, float]:
-    """The inverse of :func:`mount_report`: fit values of a reported ``mount`` mapping."""
-    out = {"mount.alpha": float(mount["alpha"])}
-    if "E1" in mount:
-        out["mount.E1"] = float(mount["E1"])
-    return out
 
 
 def _speed_quantiles(deflection: np.ndarray, dt: float) -> np.ndarray:

@@ -345,7 +345,8 @@ def variant_from_selected(nominal: Vehicle, selected: dict[str, dict]) -> Varian
     The inverse of :meth:`.candidates.Candidate.report` for the vehicle and actuator
     candidates; sensor candidates are left out (the controller sees true states).
     """
-    from .candidates import build_candidates, mount_values
+    from .candidates import build_candidates
+    from .mount_specs import mount_values
 
     cands, _ = build_candidates(nominal, np.array([-0.05, 0.05]), True)
     by_name = {c.name: c for c in cands}
