@@ -165,7 +165,10 @@ class Candidate:
             if not s.log:
                 continue
             if s.stiff_when_small:
-                out[s.name] = max(s.lower, v / STIFF_MARGIN)
+                # Just above a floor that means "absent" (reported 0) the law is at its stiffest
+                # (a second-order lag's fast pole); at the floor itself it would size for none.
+                floor = s.lower * (1 + 1e-5) if s.floor_is_zero else s.lower
+                out[s.name] = max(floor, v / STIFF_MARGIN)
             else:
                 out[s.name] = min(s.upper, STIFF_MARGIN * v)
         return out
