@@ -92,3 +92,13 @@ def test_actuator_lag_candidate_is_first_or_second_order(nominal):
     assert second.vehicle.effects.actuator_lag.second_order == 0.6
     assert second.augmented_vehicle().effects.actuator_lag.second_order == 0.6
     assert second.vehicle.build().state_names[-1] == "actuator_force_rate"
+
+
+def test_step_sizing_near_a_floor_keeps_the_law(nominal):
+    # m = 0.06 sizes the step for m just above the 0.05 floor (a fast second-order pole), not at
+    # the floor, which reports m = 0 (a first-order lag, far less stiff).
+    cands, _ = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
+    lag = next(c for c in cands if c.name == "actuator_lag")
+    stiff = lag.stiff_values({"time_constant": 0.01, "delay": 0.0, "second_order": 0.06})
+    assert lag.report(stiff, nominal)["second_order"] > 0
+    assert stiff["second_order"] == pytest.approx(lag.specs[2].lower, rel=1e-4)
