@@ -88,19 +88,27 @@ class IncrementalAction:
         return np.clip(command / self.scale, -1.0, 1.0).astype(np.float32)
 
 
-class LQRResidualAction:
+class _PolicyResidual:
+    """``env action = clip(base(obs) + scale * a, -1, 1)`` for a classical ``base`` policy
+    (``base.act`` on the observation this head is given: raw, or fused for the fused head)."""
+
+    base: Any
+    scale: float
+
+    def __call__(self, action: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        base = self.base.act(np.asarray(obs, dtype=np.float64))
+        return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
+
+
+class LQRResidualAction(_PolicyResidual):
     """``env action = clip(lqr(obs) + scale * a, -1, 1)``, the env's own clipped LQR (:mod:`.baselines`)."""
 
     def __init__(self, env: Any, scale: float = 1.0) -> None:
         from .baselines import LQRPolicy
 
-        self.lqr = LQRPolicy(name="lqr-base")
-        self.lqr.reset(env)
+        self.base = LQRPolicy(name="lqr-base")
+        self.base.reset(env)
         self.scale = float(scale)
-
-    def __call__(self, action: np.ndarray, raw_obs: np.ndarray) -> np.ndarray:
-        base = self.lqr.act(np.asarray(raw_obs, dtype=np.float64))
-        return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
 
 
 class PassiveResidualAction:
@@ -113,23 +121,19 @@ class PassiveResidualAction:
         return np.clip(self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
 
 
-class MPCResidualAction:
+class MPCResidualAction(_PolicyResidual):
     """``env action = clip(mpc(obs) + scale * a, -1, 1)`` with the env's constrained MPC (:mod:`.mpc`)."""
 
     def __init__(self, env: Any, scale: float = 1.0) -> None:
         from .mpc import MPCPolicy
 
         dt = float(envtools.core_of(env).options.dt)
-        self.mpc = MPCPolicy(horizon=max(1, round(0.2 / dt)), dt=dt, name="mpc-base")
-        self.mpc.reset(env)
+        self.base = MPCPolicy(horizon=max(1, round(0.2 / dt)), dt=dt, name="mpc-base")
+        self.base.reset(env)
         self.scale = float(scale)
 
-    def __call__(self, action: np.ndarray, raw_obs: np.ndarray) -> np.ndarray:
-        base = self.mpc.act(np.asarray(raw_obs, dtype=np.float64))
-        return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
 
-
-class NoisyPreviewResidualAction:
+class NoisyPreviewResidualAction(_PolicyResidual):
     """``env action = clip(noisy_preview(obs) + scale * a, -1, 1)`` (:mod:`.preview_noise`)."""
 
     def __init__(self, env: Any, scale: float = 1.0) -> None:
@@ -144,12 +148,8 @@ class NoisyPreviewResidualAction:
         self.base.reset(env)
         self.scale = float(scale)
 
-    def __call__(self, action: np.ndarray, raw_obs: np.ndarray) -> np.ndarray:
-        base = self.base.act(np.asarray(raw_obs, dtype=np.float64))
-        return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
 
-
-class FusedPreviewResidualAction:
+class FusedPreviewResidualAction(_PolicyResidual):
     """``env action = clip(lqr_preview(fused obs) + scale * a, -1, 1)`` (:mod:`.preview_fusion`)."""
 
     def __init__(self, env: Any, scale: float = 1.0) -> None:
@@ -164,10 +164,6 @@ class FusedPreviewResidualAction:
                                      name="fused-preview-base", compensate_latency=False)
         self.base.reset(env)
         self.scale = float(scale)
-
-    def __call__(self, action: np.ndarray, fused_obs: np.ndarray) -> np.ndarray:
-        base = self.base.act(np.asarray(fused_obs, dtype=np.float64))
-        return np.clip(base + self.scale * np.asarray(action, dtype=np.float64), -1.0, 1.0).astype(np.float32)
 
 
 def passive_base(env_id: str, env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
