@@ -23,6 +23,7 @@ import numpy as np
 
 from .assembly import assemble, make_simulator, randomized_vehicle
 from .bank_reader import BankReader
+from .bank_reset import BankReset
 from .compiled_step import CompiledStep
 from .config import EnvDefaults, EnvOptions
 from .contact_plant import ContactPlant
@@ -147,6 +148,7 @@ class BatchedSuspension(EpisodeQueries):
         self.compiled = True
         """Step a batch through the compiled kernel (:mod:`.compiled_step`) where numba is installed."""
         self._compiled = CompiledStep(self) if CompiledStep.applies(self) else None
+        self._reset_compiled = BankReset(self) if BankReset.applies(self) else None
 
     # --- reset ---------------------------------------------------------------------------
     def reset(self, cols: np.ndarray, rngs: list[np.random.Generator], first_tick: int,
@@ -158,6 +160,10 @@ class BatchedSuspension(EpisodeQueries):
         reset info lists (speed, road class, obstacle).
         """
         cols = np.asarray(cols, dtype=np.int64)
+        if self._reset_compiled is not None and self.compiled:  # the same, in a few passes
+            done = self._reset_compiled.reset(cols, rngs, first_tick, steps)
+            if done is not None:
+                return done
         if self._bank:
             draws = self.ring.draws(rngs)
             r0 = self.ring.start(cols, first_tick, draws)

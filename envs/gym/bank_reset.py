@@ -1,0 +1,124 @@
+"""``BankReset``: a batch's reset on the road bank through the compiled kernels (:mod:`.reset_kernel`).
+
+:meth:`~.core.BatchedSuspension.reset` with a road bank, the equilibrium map and the plain
+observation (no sensor noise or preview) on the exact linear or contact plant: the draws of
+:meth:`.BankReader.draws` (PCG64's ``next_double`` in one compiled pass), the window starts of
+:meth:`.BankReader.start` and the core's counters in one kernel pass, the equilibrium as one
+BLAS product, and its outputs and observations in another pass. The obstacle draws (a fifth
+of the episodes by default) and their patches stay in Python, in the reader's own code.
+Views of the core's arrays are taken at every reset, never kept (see :mod:`.compiled_step`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import bank_kernel
+from . import reset_kernel as kernel
+from .bank_reader import _NEVER, CHUNK
+from .contact_plant import ContactPlant
+from .episode_roads import GRID, EpisodeDraw
+from .plant import LinearPlant
+
+_PCG64 = np.random.PCG64
+
+
+class BankReset:
+    """The compiled reset of a batch ``core`` (see module docstring)."""
+
+    def __init__(self, core) -> None:
+        if not self.applies(core):
+            raise ValueError("BankReset needs numba, a batch on the road bank, the equilibrium map, "
+                             "the plain observation and the exact linear or contact plant")
+        self.core = core
+        ring = core.ring
+        self.k = 4 if ring._obstacle_draw else 3
+        self.starts = np.ascontiguousarray(ring.bank.starts, dtype=np.int64)
+        self.sizes = np.ascontiguousarray(ring.bank.sizes, dtype=np.int64)
+        self.speeds = np.ascontiguousarray(ring.speeds, dtype=float)
+        self.exact = np.array([c for c, (_, _, frac) in enumerate(ring.channels) if frac is None],
+                              dtype=np.int64)
+        # Per interpolated channel: (channel, offset [m], grid steps and residues per sample,
+        # its streams and each stream's first sample).
+        self.fractional = []
+        for c, pattern in ring._pattern.items():
+            firsts = ring._firsts[c]
+            self.fractional.append((c, float(ring.roads.offsets[c]), np.ascontiguousarray(pattern[0]),
+                                    np.ascontiguousarray(pattern[1]),
+                                    np.array([k for k, _ in firsts], dtype=np.int64),
+                                    np.array([m for _, m in firsts], dtype=np.int64)))
+        lay = core.layout
+        self.obs_rows = np.ascontiguousarray(lay.obs_rows, dtype=np.int64)
+        k = self.obs_rows.size
+        self.low = np.ascontiguousarray(lay.obs_low[:k], dtype=float)
+        self.high = np.ascontiguousarray(lay.obs_high[:k], dtype=float)
+        self.classes = ring._classes
+
+    @staticmethod
+    def applies(core) -> bool:
+        """Whether ``core`` resets through the kernels (see module docstring)."""
+        return (kernel.AVAILABLE and bank_kernel.AVAILABLE and core.n > 1 and core._bank
+                and core._eq is not None and core._plain_obs and core.sums is not None
+                and type(core.plant) in (LinearPlant, ContactPlant))
+
+    def reset(self, cols: np.ndarray, rngs: list, first_tick: int, steps: int | None
+              ) -> tuple[np.ndarray, dict[str, list]] | None:
+        """:meth:`~.core.BatchedSuspension.reset` of vehicles ``cols`` (int64), or None where a
+        generator is not PCG64 (the caller resets in numpy)."""
+        u = bank_kernel.uniforms(rngs, self.k)
+        if u is None:
+            return None
+        core, ring, plant = self.core, self.core.ring, self.core.plant
+        m = cols.size
+        cls = np.empty(m, dtype=np.int64)
+        speed = np.empty(m)
+        offset = np.empty(m, dtype=np.int64)
+        g = np.empty((core.nr + 2, m))
+        sums = core.sums
+        bufs = plant._bufs
+        length = core.T if steps is None else min(core.T, steps)
+        core._next_end = int(kernel.start(
+            u, len(self.classes), self.speeds.size, self.starts, self.sizes, self.speeds, cols,
+            first_tick, length, self.exact, ring.roads.lead, ring.bank.flat, ring.t0, ring.base,
+            ring.on, ring.off, _NEVER,
+            core.first_tick, core.end_tick, core.clipped, sums.squares, sums.fourth, sums.max_abs, sums.power,
+            bufs[0][plant.front - 2], bufs[1][plant.front - 2], cls, speed, offset, g))
+        h = ring.roads.h
+        for c, off, grid_steps, r, first_k, first_m in self.fractional:
+            _, whole, frac = ring.channels[c]
+            kernel.start_channel(cols, offset, speed, GRID, h, ring.roads.lead, off, grid_steps, r,
+                                 whole, frac, first_k, first_m, ring._a, ring._keep, ring._frac,
+                                 ring.bank.flat, g[c])
+        speeds, classes = speed.tolist(), [self.classes[c] for c in cls.tolist()]
+        obstacle = [None] * m
+        if self.k == 4:
+            p = ring.roads.config.obstacle_probability
+            for b in np.flatnonzero(u[:, 3] < p).tolist():
+                obstacle[b] = ring.roads.obstacle(rngs[b], speeds[b], float(u[b, 3]))
+        draws = [EpisodeDraw(*d) for d in zip(classes, speeds, [None] * m, obstacle, offset.tolist())]
+        placed = [(int(cols[b]), draws[b]) for b in range(m) if obstacle[b] is not None]
+        if placed:
+            ring._place(placed, first_tick)
+        ring._obstacles = int(np.count_nonzero(ring.off >= 0))
+        if ring._tau0 is not None and first_tick < ring._tau0 + CHUNK:
+            ring._copy_new(cols, ring._tau0)  # the rest of this chunk for the new episodes
+        if placed and np.any(ring.on[cols] <= first_tick):  # an obstacle under a wheel at t = 0
+            window = np.empty((ring._rows, m))
+            ring._fill(window, cols, first_tick)
+            row = 0
+            for c, (w, _, _) in enumerate(ring.channels):
+                g[c] = window[row]
+                row += w
+        block = core._eq @ g
+        obs = np.empty((m, core.n_obs), dtype=np.float32)
+        kernel.set_block(block, cols, plant.out, self.obs_rows, self.low, self.high, obs)
+        if type(plant) is ContactPlant:
+            plant.mode[cols] = 0  # at rest in static equilibrium every tyre is on the road
+            plant._n_flight = int(np.count_nonzero(plant.mode))
+        for b, i in enumerate(cols.tolist()):
+            core.draws[i] = draws[b]
+        if core.hist is not None:
+            core.hist[:, cols] = obs
+        info = {"speed": speeds, "road_class": classes,
+                "obstacle": [d[0] if d else "none" for d in obstacle]}
+        return obs, info
