@@ -59,3 +59,34 @@ def test_mid_episode_metrics_of_a_batch_equal_the_records():
             tracker.add(got[key], v[0], key)
         assert got["episode_steps"] == 37
     tracker.check(1e-12)
+
+
+@pytest.mark.parametrize("env_id", [QC, HC])  # one comfort signal and corner; two of each
+def test_compiled_metrics_are_the_numpy_metrics_bit_for_bit(env_id):
+    """The one-pass metrics from the sums (numba) equal the numpy ones exactly, key order
+    included, at scattered ends of episodes of different lengths with clipped actions."""
+    pytest.importorskip("numba")
+    n = 16
+    env = gym.make_vec(env_id, num_envs=n, episode_length=0.6, max_episode_steps=60,
+                       road_bank={"length": 400.0})
+    core = env.unwrapped.core
+    sums = core.sums
+    env.reset(seed=5)
+    rng = np.random.default_rng(1)
+    held = rng.choice([-1.3, 1.0], size=(n, core.na))
+    compared = 0
+    for t in range(120):
+        env.step(held if t % 4 else rng.uniform(-1.5, 1.5, (n, core.na)))
+        idx = np.flatnonzero(rng.random(n) < 0.3)
+        if idx.size and core.tick > int(core.first_tick[idx].max()):
+            args = (idx, core.tick - core.first_tick[idx], core.static_loads[:, idx], core.dt,
+                    core.clipped[idx])
+            got = sums.metrics(*args)
+            expect = sums._numpy_metrics(*args)
+            assert list(got) == list(expect)
+            for key in expect:
+                np.testing.assert_array_equal(got[key], expect[key], err_msg=key)
+            compared += idx.size
+    assert compared > 100 and core.clipped.max() > 0
+    sums.compiled = False
+    assert sums.metrics(*args).keys() == expect.keys()
