@@ -29,6 +29,10 @@ from .uncertainty import intervals
 from .variant import Variant
 
 PENALTY_J = 100.0
+
+
+class NoValidStart(ValueError):
+    """Every start of a fit gave an invalid or diverging replay."""
 """Objective returned for parameter values the model rejects or that diverge."""
 
 
@@ -47,7 +51,7 @@ class SelectionRules:
     gap_margin: float = 0.10
     """``J <= (1 + gap_margin) Jn`` counts as no gap left."""
     max_effects: int = 3
-    """Most candidates selected together."""
+    """Most vehicle effects selected together (measurement-chain readings come on top)."""
     top_k: int = 4
     """Candidates tried on top of a selection."""
     screen_fraction: float = 0.05
@@ -59,7 +63,8 @@ class SelectionRules:
     joint_top: int = 2
     """Best additions of a forward step refitted jointly before one is chosen: fitted alone on
     top of fixed terms, a candidate that needs the earlier terms to move (a low-speed damping
-    under a damper knee) loses to one that patches them (friction)."""
+    under a damper knee) loses to one that patches them (friction). The screen's first choice is
+    refitted jointly as well, wherever it ranks held."""
     pair_pool: int = 4
     """Best solo candidates whose pairs (nonlinear ones included) are fitted jointly."""
 
@@ -112,6 +117,15 @@ class Scored:
     widening it."""
     widened: dict = field(default_factory=dict)
     """Term name -> parameter -> the bounds after widening, where a fit was retried."""
+    failed: str = ""
+    """Why no fit exists (no start gave a finite replay); such an explanation scores ``inf``
+    and is never selected."""
+
+    @classmethod
+    def failure(cls, terms: list[Term], channels: list[str], reason: str) -> Scored:
+        """An explanation that could not be fitted: every gap infinite, ``failed`` = ``reason``."""
+        gap = {"overall": math.inf, "channels": {c: math.inf for c in channels}}
+        return cls(list(terms), math.inf, math.inf, gap, gap, gap, failed=reason)
 
     def irrelevant(self, nominal: Vehicle) -> dict[str, str]:
         """Terms whose values are a practical no-change, with the reason."""
@@ -192,7 +206,13 @@ class Attributor:
         bound widened (``retries`` times at most); what stays on a bound is in ``at_bound``.
         """
         start_evals = self.evaluations
-        scored = self._fit_once(terms, grid_for, free, max_nfev)
+        try:
+            scored = self._fit_once(terms, grid_for, free, max_nfev)
+        except NoValidStart as err:
+            # One trial diverging everywhere (a law at the edge of its range) must not end the
+            # diagnosis: the trial loses, the others go on.
+            return dataclasses.replace(Scored.failure(terms, list(self.fit_set.channels), str(err)),
+                                       evaluations=self.evaluations - start_evals)
         widened: dict[str, dict[str, list[float]]] = {}
         for _ in range(retries):
             hits = _bound_hits(scored, free)
@@ -237,7 +257,7 @@ class Attributor:
                 if float(r @ r) < best_j:
                     best, best_j = st, float(r @ r)
         if best is None:
-            raise ValueError(f"no valid start for {[t.name for t in terms]}")
+            raise NoValidStart(f"no start gave a finite replay for {' + '.join(t.name for t in terms)}")
         # RK4 step sized once at the best start: a fixed integration error keeps the
         # objective smooth for the finite-difference Jacobian.
         max_step = self._step(best)

@@ -29,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="truth family (default independent; catalogue: the original catalogue-law "
                              "benchmark)")
     parser.add_argument("--cases", default=None, metavar="N|A,B,...",
-                        help="independent: first N cases or case names/indices (default all 46); "
+                        help="independent: first N cases or case names/indices (default all 45); "
                              "catalogue: number of cases (default 26: none, 12 singles, none, 12 pairs)")
     parser.add_argument("--seed", default="0", metavar="S[,S...]",
                         help="seed(s) of every random draw (default 0; several only with the independent "

@@ -27,7 +27,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--candidates", default=None, metavar="A,B,...",
                         help="comma-separated candidates to try (default: all that apply)")
     parser.add_argument("--max-effects", type=int, default=3, metavar="N",
-                        help="most effects selected together (default 3)")
+                        help="most vehicle effects selected together (default 3; measurement-chain "
+                             "readings come on top)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
                         help="processes for the independent fits (default: the CPUs available, at most 4; "
                              "the result does not depend on N)")

@@ -159,6 +159,8 @@ def diagnose(fit_logs: list[MeasuredLog], holdout_logs: list[MeasuredLog],
             attributor.pool = None
         else:
             singles, selected, steps, noise = select(attributor, pool, j0, noise)
+    skipped.update({s.names[0]: f"fit failed: {s.failed}" for s in singles if s.failed})
+    singles = [s for s in singles if not s.failed]
     chain = None
     if selected is not None and any(t.candidate.kind == "chain" for t in selected.terms):
         # The measurement chain competes with the vehicle candidates in the selection (a delay

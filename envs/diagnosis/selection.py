@@ -35,15 +35,24 @@ def _penalised(s: Scored, attributor: Attributor, j_noise: float) -> float:
     return s.j_holdout + attributor.rules.param_penalty * j_noise * s.n_params
 
 
+def _effects(s: Scored) -> int:
+    """Vehicle effects of an explanation: a measurement-chain reading is the data's, not one."""
+    return sum(t.candidate.kind != "chain" for t in s.terms)
+
+
 def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_nominal: float,
              j_noise: float, steps: list[dict]) -> Scored | None:
     rules = att.rules
     by_name = {s.names[0]: s for s in singles}
     j_cur = j_nominal if current is None else current.j_holdout
-    while rules.gap_left(j_cur, j_noise) and (current is None or len(current.terms) < rules.max_effects):
+    while rules.gap_left(j_cur, j_noise):
         chosen = () if current is None else current.names
+        full = current is not None and _effects(current) >= rules.max_effects
         pool = [s.names[0] for s in singles
-                if s.names[0] not in chosen and not any(conflicts(s.names[0], c) for c in chosen)]
+                if s.names[0] not in chosen and not any(conflicts(s.names[0], c) for c in chosen)
+                and not (full and s.terms[0].candidate.kind != "chain")]
+        if not pool:
+            break
         if current is None:
             trials = [by_name[n] for n in pool
                       if by_name[n].j_holdout < j_nominal and not by_name[n].irrelevant(att.nominal)]
@@ -54,18 +63,28 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
             ranked = [n for n in sorted(scores, key=lambda n: -scores[n])
                       if scores[n] > rules.screen_fraction * top][:rules.top_k]
             # A parameter error moves the operating point of every term fitted so far (a damping
-            # change under a damper knee): it is tried with them free, an effect on top of them.
+            # change under a damper knee), and a measurement-chain reading changes the inputs and
+            # outputs every term was fitted to (a lag's resonance absorbs the missing anti-alias
+            # filter of the logged command): both are tried with those terms free, an effect on
+            # top of them.
             def free(n: str) -> set[str] | None:
-                return None if by_name[n].terms[0].candidate.kind == "parameter" else {n}
+                return None if by_name[n].terms[0].candidate.kind in ("parameter", "chain") else {n}
 
             jobs = [([*current.terms, Term(by_name[n].terms[0].candidate, dict(by_name[n].terms[0].values))],
                      {"grid_for": n, "free": free(n), "max_nfev": rules.joint_nfev}) for n in ranked]
-            trials = att.fit_many(jobs, [f"{'+'.join(chosen)}+{n}" for n in ranked])
+            trials = [t for t in att.fit_many(jobs, [f"{'+'.join(chosen)}+{n}" for n in ranked])
+                      if not t.failed]
         if not trials:
             break
         best = min(trials, key=lambda s: _penalised(s, att, j_noise))
         if current is not None:
             order = sorted(trials, key=lambda s: _penalised(s, att, j_noise))[:rules.joint_top]
+            # The screen's favourite is refitted jointly too: an effect that biases the terms
+            # before it (friction under a damper fitted without it) scores poorly while they are
+            # held, and only a joint fit shows what it explains.
+            lead = next((t for t in trials if t.names[-1] == ranked[0]), None)
+            if lead is not None and all(lead is not t for t in order):
+                order.append(lead)
             joints = att.fit_many([(s.terms, {"max_nfev": rules.joint_nfev}) for s in order],
                                   [f"joint {'+'.join(s.names)}" for s in order])
             refits = [j if j.j_fit <= s.j_fit else s for s, j in zip(order, joints)]
@@ -96,6 +115,8 @@ def _backward(att: Attributor, singles: list[Scored], current: Scored, j_noise: 
             att.tick(f"without {name}")
             reduced = (by_name[rest[0].name] if len(rest) == 1
                        else att.fit(rest, max_nfev=att.rules.joint_nfev))
+            if reduced.failed:
+                break
             steps.append({"step": "remove", "candidate": name, "explanation": list(reduced.names),
                           "holdout_J": reduced.j_holdout, "improvement": None, "required": None,
                           "accepted": True, "reason": stale[name]})
@@ -109,6 +130,8 @@ def _backward(att: Attributor, singles: list[Scored], current: Scored, j_noise: 
             else:
                 att.tick(f"without {t.name}")
                 reduced = att.fit(rest, max_nfev=att.rules.joint_nfev)
+                if reduced.failed:
+                    continue  # no model without this term: it stays
             need = att.rules.threshold(reduced.j_holdout, j_noise, t.candidate.n_params)
             loss = reduced.j_holdout - current.j_holdout
             keep = loss > need
@@ -168,13 +191,14 @@ def select(att: Attributor, candidates: list[Candidate], j_nominal: float, noise
 
     ``noise`` is the noise floor estimated from the nominal residual; every candidate's holdout
     residual gives another upper bound, and the smallest per channel is used. Returns (every
-    candidate alone, best holdout first; the selected explanation or ``None``; the selection
-    steps; the noise floor).
+    candidate alone, best holdout first, those that could not be fitted last with ``failed`` set;
+    the selected explanation or ``None``; the selection steps; the noise floor).
     """
     rules = att.rules
     singles = att.fit_many([([Term(cand, dict(cand.starts()[0]))], {"grid_for": cand.name})
                             for cand in candidates], [cand.name for cand in candidates])
     singles.sort(key=lambda s: s.j_holdout)
+    everything, singles = singles, [s for s in singles if not s.failed]
     noise = gap_dict({c: min([v, *(s.noise["channels"][c] for s in singles)])
                       for c, v in noise["channels"].items()})
     j_noise = noise["overall"] ** 2
@@ -201,4 +225,4 @@ def select(att: Attributor, candidates: list[Candidate], j_nominal: float, noise
             kept = list(current.names) if current else []
             steps.append({"step": "pair", "candidate": None, "explanation": kept, "holdout_J": j_cur,
                           "improvement": None, "required": None, "accepted": False})
-    return singles, current, steps, noise
+    return everything, current, steps, noise

@@ -68,3 +68,23 @@ def test_pair_of_mass_errors(tmp_path, nominal, make_pair):
     assert "screen" in steps and "remove" in steps
     md = markdown(build_report(diag))
     assert "| screen |" in md and "unsprung_mass_error" in md
+
+
+def test_a_candidate_without_a_valid_start_is_skipped_not_fatal(tmp_path, nominal, make_pair, monkeypatch):
+    from suspension_gym.envs.diagnosis import attribution
+
+    fit, hold = make_pair(tmp_path, nominal, {"damping_error": {"damping": 1800.0}}, seed=1, duration=6.0)
+    real = attribution.Attributor._objective
+
+    def diverging(self, terms, logset, max_step):  # every replay with friction blows up
+        if any(t.name == "coulomb_friction" for t in terms):
+            return None
+        return real(self, terms, logset, max_step)
+
+    monkeypatch.setattr(attribution.Attributor, "_objective", diverging)
+    cands = ("damping_error", "coulomb_friction")
+    diag = diagnose_files([fit], [hold], DiagnosisSettings(candidates=cands), progress=False)
+    assert diag.selected is not None and diag.selected.names == ("damping_error",)
+    assert [s.names[0] for s in diag.singles] == ["damping_error"]
+    assert diag.skipped["coulomb_friction"].startswith("fit failed: no start gave a finite replay")
+    assert "coulomb_friction" in markdown(build_report(diag))

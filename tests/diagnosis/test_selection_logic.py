@@ -112,3 +112,72 @@ def test_a_parameter_error_is_tried_with_the_earlier_terms_free():
     assert tried[("knee", "damping")] is None and tried[("knee", "friction")] == {"friction"}
     second = next(s for s in steps if s["step"] == "add" and len(s["explanation"]) == 2)
     assert set(second["explanation"]) == {"knee", "damping"}
+
+
+def test_a_chain_reading_is_tried_with_the_earlier_terms_free():
+    # A lag fitted to logs whose command was anti-alias filtered bends its resonance to absorb
+    # the filter; the sampled-inputs reading only helps once the lag may move back.
+    seen = []
+
+    class Recording(ScriptedAttributor):
+        def fit(self, terms, grid_for=None, free=None, max_nfev=None, retries=1):
+            seen.append((tuple(t.name for t in terms), free))
+            return super().fit(terms, grid_for, free, max_nfev, retries)
+
+    att = Recording()
+    att.rules = SelectionRules(max_effects=3)
+    chain = Candidate("chain", "chain")
+    select(att, [_cand("knee", 2), _cand("friction"), _cand("damping"), chain], J_NOMINAL,
+           gap_dict({"x": NOISE}))
+    tried = {}
+    for names, free in seen:
+        tried.setdefault(names, free)
+    assert tried[("knee", "chain")] is None and tried[("knee", "friction")] == {"friction"}
+
+
+def test_a_candidate_that_cannot_be_fitted_loses_and_the_selection_goes_on():
+    class Failing(ScriptedAttributor):
+        def fit(self, terms, grid_for=None, free=None, max_nfev=None, retries=1):
+            if any(t.name == "friction" for t in terms):
+                return Scored.failure(terms, ["x"], "no start gave a finite replay")
+            return super().fit(terms, grid_for, free, max_nfev, retries)
+
+    cands = [_cand("knee", 2), _cand("friction"), _cand("damping"), _cand("chain", 0)]
+    singles, selected, steps, _ = select(Failing(), cands, J_NOMINAL, gap_dict({"x": NOISE}))
+    assert [s.names[0] for s in singles][-1] == "friction" and singles[-1].failed
+    assert all(not s.failed for s in singles[:-1])
+    assert "friction" not in selected.names
+    assert set(selected.names) == {"knee", "damping", "chain"}
+    assert all("friction" not in s.get("explanation", []) for s in steps)
+
+
+def test_a_chain_reading_does_not_take_a_vehicle_effects_place():
+    att = ScriptedAttributor()
+    att.rules = SelectionRules(max_effects=2)
+    cands = [_cand("knee", 2), _cand("friction"), _cand("damping"), Candidate("chain", "chain")]
+    _, selected, _, _ = select(att, cands, J_NOMINAL, gap_dict({"x": NOISE}))
+    assert set(selected.names) == {"knee", "damping", "chain"}
+
+
+def test_the_screens_first_choice_is_refitted_jointly_wherever_it_ranks_held():
+    # Friction under a damper fitted without it: poor while the damper is held, best once free.
+    solo = {("a",): 0.0106, ("b",): 0.02, ("c",): 0.03, ("d",): 0.04}
+    held = {("a", "b"): 0.0095, ("a", "c"): 0.0050, ("a", "d"): 0.0060}
+    joint = {("a", "b"): 0.0010, ("a", "c"): 0.0045, ("a", "d"): 0.0055}
+
+    class Interacting(ScriptedAttributor):
+        def fit(self, terms, grid_for=None, free=None, max_nfev=None, retries=1):
+            key = tuple(sorted(t.name for t in terms))
+            table = held if free is not None and len(terms) > 1 else {**solo, **joint}
+            return self._scored(terms, table.get(key, J_NOMINAL))
+
+        def screen(self, current, pool, by_name):
+            return {n: {"b": 0.008, "c": 0.003, "d": 0.0028}.get(n, 0.0) for n in pool}
+
+    att = Interacting()
+    att.rules = SelectionRules(max_effects=2)
+    _, _, steps, _ = select(att, [_cand("a", 2), _cand("b"), _cand("c"), _cand("d")], J_NOMINAL,
+                            gap_dict({"x": NOISE}))
+    second = next(s for s in steps if s["step"] == "add" and len(s["explanation"]) == 2)
+    assert set(second["explanation"]) == {"a", "b"} and second["accepted"]
+    assert second["holdout_J"] == joint[("a", "b")]
