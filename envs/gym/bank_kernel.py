@@ -152,7 +152,6 @@ def uniforms(rngs: list, k: int) -> np.ndarray | None:
     generator is not PCG64 (the caller draws in Python). A call from Python costs about 1.4 us
     a generator (load ~3), this about 0.2 us; compiled at the first call (about 0.6 s: a
     function pointer is a constant of the code, which numba does not cache)."""
-    global _uniform_fill
     if not AVAILABLE:
         return None
     addrs = np.empty(len(rngs), dtype=np.uint64)
@@ -161,6 +160,13 @@ def uniforms(rngs: list, k: int) -> np.ndarray | None:
         if type(bits) is not _PCG64:
             return None
         addrs[j] = bits.ctypes.state_address
+    return uniforms_at(addrs, k)
+
+
+def uniforms_at(addrs: np.ndarray, k: int) -> np.ndarray:
+    """:func:`uniforms` of the PCG64 states at addresses ``addrs`` (uint64, ``ctypes.state_address``;
+    the caller keeps their generators alive)."""
+    global _uniform_fill
     if _uniform_fill is None:
         next_double = _PCG64().ctypes.next_double  # one C function for every PCG64
 
@@ -170,7 +176,7 @@ def uniforms(rngs: list, k: int) -> np.ndarray | None:
                     out[i, j] = next_double(addrs[i])
 
         _uniform_fill = njit(fill)
-    out = np.empty((len(rngs), k))
+    out = np.empty((addrs.size, k))
     _uniform_fill(addrs, out)
     return out
 

@@ -16,6 +16,7 @@ import numpy as np
 from . import bank_kernel
 from . import reset_kernel as kernel
 from .bank_reader import _NEVER, CHUNK
+from .config import OBSTACLE_RANGES
 from .contact_plant import ContactPlant
 from .episode_roads import GRID, EpisodeDraw
 from .plant import LinearPlant
@@ -53,6 +54,38 @@ class BankReset:
         self.low = np.ascontiguousarray(lay.obs_low[:k], dtype=float)
         self.high = np.ascontiguousarray(lay.obs_high[:k], dtype=float)
         self.classes = ring._classes
+        # The obstacle types: two parameters each, a height (a pothole's depth, negative) and a
+        # length [m], drawn in the kernels; another set of parameters is drawn in Python.
+        cfg = ring.roads.config
+        ranges = [OBSTACLE_RANGES[t] for t in cfg.obstacle_types]
+        self.types = cfg.obstacle_types
+        self.names = [tuple(r) for r in ranges]
+        self.obstacles_compiled = all(k in (("height", "length"), ("depth", "length")) for k in self.names)
+        if self.obstacles_compiled:
+            self.lows = np.array([[lo for lo, _ in r.values()] for r in ranges]).reshape(-1, 2)
+            self.highs = np.array([[hi for _, hi in r.values()] for r in ranges]).reshape(-1, 2)
+            self.sign = np.array([-1.0 if "depth" in r else 1.0 for r in ranges])
+        self.run = ring.roads.samples - ring.roads.lookahead - 1  # physics steps an episode drives
+        # Per vehicle, the bit generator whose state address is cached (held, so it stays valid).
+        self._bits: list = [None] * core.n
+        self._addr = np.zeros(core.n, dtype=np.uint64)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_bits"] = [None] * len(self._bits)  # addresses are not valid in another process
+        return state
+
+    def _addresses(self, cols: list[int], rngs: list) -> np.ndarray | None:
+        """The state addresses of generators ``rngs`` of vehicles ``cols``, or None where one is
+        not PCG64 (a generator's ``ctypes`` interface costs about 1 us a call)."""
+        held, addr = self._bits, self._addr
+        for i, rng in zip(cols, rngs):
+            bits = rng.bit_generator
+            if bits is not held[i]:
+                if type(bits) is not _PCG64:
+                    return None
+                held[i], addr[i] = bits, bits.ctypes.state_address
+        return addr[cols]
 
     @staticmethod
     def applies(core) -> bool:
@@ -65,9 +98,13 @@ class BankReset:
               ) -> tuple[np.ndarray, dict[str, list]] | None:
         """:meth:`~.core.BatchedSuspension.reset` of vehicles ``cols`` (int64), or None where a
         generator is not PCG64 (the caller resets in numpy)."""
-        u = bank_kernel.uniforms(rngs, self.k)
-        if u is None:
+        if not bank_kernel.AVAILABLE:
             return None
+        col_list = cols.tolist()
+        addrs = self._addresses(col_list, rngs)
+        if addrs is None:
+            return None
+        u = bank_kernel.uniforms_at(addrs, self.k)
         core, ring, plant = self.core, self.core.ring, self.core.plant
         m = cols.size
         cls = np.empty(m, dtype=np.int64)
@@ -91,18 +128,14 @@ class BankReset:
                                  ring.bank.flat, g[c])
         speeds, classes = speed.tolist(), [self.classes[c] for c in cls.tolist()]
         obstacle = [None] * m
-        if self.k == 4:
-            p = ring.roads.config.obstacle_probability
-            for b in np.flatnonzero(u[:, 3] < p).tolist():
-                obstacle[b] = ring.roads.obstacle(rngs[b], speeds[b], float(u[b, 3]))
+        sel = np.flatnonzero(u[:, 3] < ring.roads.config.obstacle_probability) if self.k == 4 else ()
+        if len(sel):
+            self._obstacles(sel, cols, rngs, addrs, speed, speeds, u, first_tick, obstacle)
         draws = [EpisodeDraw(*d) for d in zip(classes, speeds, [None] * m, obstacle, offset.tolist())]
-        placed = [(int(cols[b]), draws[b]) for b in range(m) if obstacle[b] is not None]
-        if placed:
-            ring._place(placed, first_tick)
         ring._obstacles = int(np.count_nonzero(ring.off >= 0))
         if ring._tau0 is not None and first_tick < ring._tau0 + CHUNK:
             ring._copy_new(cols, ring._tau0)  # the rest of this chunk for the new episodes
-        if placed and np.any(ring.on[cols] <= first_tick):  # an obstacle under a wheel at t = 0
+        if len(sel) and np.any(ring.on[cols[sel]] <= first_tick):  # an obstacle under a wheel at t = 0
             window = np.empty((ring._rows, m))
             ring._fill(window, cols, first_tick)
             row = 0
@@ -115,10 +148,41 @@ class BankReset:
         if type(plant) is ContactPlant:
             plant.mode[cols] = 0  # at rest in static equilibrium every tyre is on the road
             plant._n_flight = int(np.count_nonzero(plant.mode))
-        for b, i in enumerate(cols.tolist()):
+        for b, i in enumerate(col_list):
             core.draws[i] = draws[b]
         if core.hist is not None:
             core.hist[:, cols] = obs
         info = {"speed": speeds, "road_class": classes,
                 "obstacle": [d[0] if d else "none" for d in obstacle]}
         return obs, info
+
+    def _obstacles(self, sel, cols, rngs, addrs, speed, speeds, u, tick0, obstacle) -> None:
+        """The obstacles of the vehicles ``sel`` of a reset (their first uniform below the
+        obstacle probability) into ``obstacle`` (as :meth:`.EpisodeRoads.obstacle` makes them),
+        placed as :meth:`.ObstaclePatches._place` places them."""
+        ring = self.core.ring
+        if not self.obstacles_compiled:
+            for b in sel.tolist():
+                obstacle[b] = ring.roads.obstacle(rngs[b], speeds[b], float(u[b, 3]))
+            ring._place([(int(cols[b]), EpisodeDraw(None, speeds[b], None, obstacle[b], 0)) for b in sel],
+                        tick0)
+            return
+        v = speed[sel]
+        kind, values = kernel.obstacle_draws(addrs[sel], len(self.types), self.lows, self.highs,
+                                             v * self.run * ring.roads.h)
+        types, names = self.types, self.names
+        for b, k, (x, y, z) in zip(sel.tolist(), kind.tolist(), values.tolist()):
+            first, second = names[k]
+            obstacle[b] = (types[k], ((first, x), (second, y), ("position", z)))
+        rows = cols[sel]
+        lead = ring.roads.lead
+        lo, hi = np.full(sel.size, lead), np.full(sel.size, lead + ring.w0 + 1)
+        for _, whole, frac in ring.channels:
+            if frac is not None:
+                np.minimum(lo, whole[0, rows], out=lo)
+                np.maximum(hi, whole[-1, rows] + 1, out=hi)
+        longest = kernel.place(rows, v, kind, values, self.sign, lead, ring.roads.h, GRID, ring.roads.n_pts,
+                               lo, hi, ring.w0, tick0, ring._shape, ring.g0, ring.g1, ring._ready, ring.on,
+                               ring.off)
+        if longest > ring._patch_len:
+            raise AssertionError("obstacle longer than its patch")

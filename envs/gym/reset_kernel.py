@@ -95,9 +95,81 @@ def _set_block(block, cols, out, obs_rows, low, high, obs):
             obs[b, k] = np.float32(lo if x < lo else x)
 
 
+def _place(cols, speed, kind, values, sign, lead, h, grid, n_pts, lo, hi, w0, tick0, shape, g0, g1,
+           ready, on, off):
+    """:meth:`.bank_obstacles.ObstaclePatches._place` of the obstacles ``values`` (M, 3: the
+    two parameters of type ``kind`` and the position [m]) of vehicles ``cols``: their grid
+    points and the ticks their windows reach them (``lo``, ``hi``: each vehicle's first and
+    one past its last grid point a step reads, from its step's first); returns the longest
+    patch, in grid points."""
+    longest = 0
+    for b in range(cols.shape[0]):
+        i = cols[b]
+        step = grid * speed[b] * h
+        first = values[b, 2] + lead * step  # the episode grid starts at x0 = 0
+        length = values[b, 1]
+        shape[i, 0], shape[i, 1] = values[b, 0] * sign[kind[b]], length
+        shape[i, 2], shape[i, 3] = first, step
+        a = max(int(np.floor(first / step)) - 1, 0)
+        z = min(int(np.ceil((first + length) / step)) + 2, n_pts)
+        g0[i], g1[i] = a, z
+        longest = max(longest, z - a)
+        ready[i] = False
+        on[i] = tick0 + max((a - hi[b]) // w0 - 1, 0)
+        off[i] = tick0 + (z - lo[b]) // w0 + 1
+    return longest
+
+
+_MASK32 = np.uint64(0xFFFFFFFF)
+_obstacle_fill = None
+
+
+def obstacle_draws(addrs: np.ndarray, n_types: int, lows: np.ndarray, highs: np.ndarray,
+                   distance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The obstacles of the PCG64 states ``addrs`` (one each), as
+    :meth:`.EpisodeRoads.obstacle` draws them after its first draw: the type
+    (``Generator.integers(n_types)``: Lemire's bounded draw on PCG64's ``next_uint32``, its
+    buffered half output included; no draw for one type), then ``random(3)``: its two
+    parameters ``lo + (hi - lo) u`` (``lows``, ``highs``: (n_types, 2)) and the position over
+    the middle 20-80 % of ``distance`` [m]. Returns (types (M,), values (M, 3)). Compiled at
+    the first call (function pointers are constants of the code, which numba does not cache)."""
+    global _obstacle_fill
+    if _obstacle_fill is None:
+        bits = np.random.PCG64().ctypes  # one C function each for every PCG64
+        next_uint32, next_double = bits.next_uint32, bits.next_double
+
+        def fill(addrs, n_types, lows, highs, distance, kind, values):
+            n = np.uint64(n_types)
+            for b in range(addrs.shape[0]):
+                a = addrs[b]
+                j = np.uint64(0)
+                if n_types > 1:
+                    m = np.uint64(next_uint32(a)) * n
+                    left = m & _MASK32
+                    if left < n:
+                        threshold = (_MASK32 - (n - np.uint64(1))) % n
+                        while left < threshold:
+                            m = np.uint64(next_uint32(a)) * n
+                            left = m & _MASK32
+                    j = m >> np.uint64(32)
+                k = int(j)
+                kind[b] = k
+                for q in range(2):
+                    lo = lows[k, q]
+                    values[b, q] = lo + (highs[k, q] - lo) * next_double(a)
+                values[b, 2] = (0.2 + (0.8 - 0.2) * next_double(a)) * distance[b]
+
+        _obstacle_fill = njit(fill)
+    kind = np.empty(addrs.size, dtype=np.int64)
+    values = np.empty((addrs.size, 3))
+    _obstacle_fill(addrs, n_types, lows, highs, distance, kind, values)
+    return kind, values
+
+
 if AVAILABLE:
+    place = njit(cache=True)(_place)
     start = njit(cache=True)(_start)
     start_channel = njit(cache=True)(_start_channel)
     set_block = njit(cache=True)(_set_block)
 else:
-    start = start_channel = set_block = None
+    start = start_channel = set_block = place = None

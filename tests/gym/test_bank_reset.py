@@ -19,6 +19,7 @@ CASES = [
     ("suspension_gym/QuarterCar-v2", {"road": ROUGH}),  # the contact plant
     ("suspension_gym/HalfCar-v2", {"road": {**ROUGH, "obstacle_probability": 0.0}}),
     ("suspension_gym/QuarterCar-v2", {"road": ROUGH, "sensor_delay": 0.02}),
+    ("suspension_gym/QuarterCar-v2", {"road": {**ROUGH, "obstacle_types": ("pothole",)}}),  # no type draw
 ]
 
 
@@ -90,6 +91,8 @@ def test_compiled_reset_is_the_numpy_reset(env_id, kwargs):
     assert ks == ls
     assert ends > 2 * n and len(calls) > 20 and min(calls) < 5
     assert [d for d in cf.draws] == [d for d in cr.draws]
+    states = [[r.bit_generator.state for r in e.unwrapped._rngs] for e in (fast, ref)]
+    assert states[0] == states[1]  # each generator left where the numpy draws leave it
 
 
 def test_other_bit_generators_reset_in_numpy():
