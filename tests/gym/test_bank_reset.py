@@ -104,3 +104,24 @@ def test_other_bit_generators_reset_in_numpy():
     assert core._reset_compiled.reset(np.arange(3), rngs, core.tick, None) is None
     obs, info = core.reset(np.arange(3), rngs, core.tick)
     assert obs.shape == (3, core.n_obs) and len(info["speed"]) == 3
+
+
+def test_pickled_env_draws_from_its_own_generators():
+    """A clone (pickle) resets through the kernels with its own generators: the cached state
+    addresses are not carried over (they would draw from the original's)."""
+    import pickle
+
+    env = gym.make_vec("suspension_gym/QuarterCar-v2", num_envs=8, termination={"travel_limit": 0.03},
+                       episode_length=0.4)
+    env.reset(seed=2)
+    held = np.where(np.arange(8)[:, None] % 2, 1.0, -1.0)
+    for _ in range(30):
+        env.step(held)
+    assert any(b is not None for b in env.unwrapped.core._reset_compiled._bits)
+    twin = pickle.loads(pickle.dumps(env))
+    ends = 0
+    for _ in range(60):
+        a, b = env.step(held), twin.step(held)
+        _equal(a, b)
+        ends += int(np.count_nonzero(a[2] | a[3]))
+    assert ends > 8
