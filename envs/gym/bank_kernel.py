@@ -26,11 +26,49 @@ except ImportError:  # the numpy copy runs instead
 AVAILABLE = njit is not None
 """Whether numba is installed, so that :func:`copy_rows` is compiled."""
 
+if AVAILABLE:
+    import llvmlite.binding
+    from llvmlite import ir
+    from numba import types
+    from numba.core import cgutils
+    from numba.extending import intrinsic
 
-GROUP = 64
+    # LLVM names the intrinsic by its pointer type: opaque pointers from LLVM 17 on.
+    _PREFETCH = "llvm.prefetch.p0" if llvmlite.binding.llvm_version_info[0] >= 17 else "llvm.prefetch.p0i8"
+
+    @intrinsic
+    def prefetch(typingctx, array, index):
+        """Ask the cache for the line of ``array[index]`` (1-D), to read soon: no effect on
+        the results, and no fault past the end."""
+        def codegen(context, builder, signature, args):
+            aryty = signature.args[0]
+            ary = context.make_array(aryty)(context, builder, args[0])
+            ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]])
+            i8p, i32 = ir.IntType(8).as_pointer(), ir.IntType(32)
+            fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+            fn = cgutils.get_or_insert_function(builder.module, fnty, _PREFETCH)
+            builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3),
+                              ir.Constant(i32, 1)])  # read, keep in all levels, data
+            return context.get_dummy_value()
+
+        return types.void(array, index), codegen
+else:
+    def prefetch(array, index):
+        """No-op without numba (the kernels are not compiled then)."""
+
+_LINE = 8
+"""Doubles per cache line."""
+
+
+GROUP = 8
 """Vehicles copied side by side: their runs of bank points are read together, so that the
 memory fetches of one vehicle's run overlap those of the others (one run at a time waited on
-each vehicle's first cache lines: 1.4 ms a chunk of 4096 quarter cars, 0.5-0.7 ms grouped)."""
+each vehicle's first cache lines: 1.4 ms a chunk of 4096 quarter cars, 0.5-0.7 ms in groups
+of 64 on an idle machine), and the next group's runs are prefetched meanwhile. With the
+prefetch a small group is best (one process, load ~2.8, chunk of 4096 vehicles: quarter car
+1.8-2.4 ms in groups of 64 without it, 1.0-1.1 with it in groups of 4, 0.74-1.14 in groups
+of 8, 1.3-1.9 in groups of 64; half car 4.5-5.4, 3.5-4.4, 2.4-3.1, 4.5; a reset's 84 half
+cars into the side buffer 51-88 us without, 31-54 us prefetched 8 ahead)."""
 
 
 def _copy_rows(flat, k0, rows, first, keep, frac, exact, bufs):
@@ -44,6 +82,12 @@ def _copy_rows(flat, k0, rows, first, keep, frac, exact, bufs):
     kk, tt = np.empty(GROUP), np.empty(GROUP)
     for b0 in range(0, m, GROUP):
         g = min(GROUP, m - b0)
+        for b in range(b0 + GROUP, min(b0 + 2 * GROUP, m)):  # the next group's runs, meanwhile
+            i = rows[b]
+            for s in range(n_streams):
+                q = k0[b] + first[s, i]
+                for j in range(0, width + _LINE, _LINE):
+                    prefetch(flat, q + j)
         for s in range(n_streams):
             for b in range(g):
                 i = rows[b0 + b]
@@ -80,8 +124,18 @@ def _copy_side(flat, k0, rows, first, keep, frac, exact, side, slot0):
     ``side[s, slot0 + b, j]``: a vehicle's samples are a run of a few cache lines there, where
     a column of the time-major buffer is a cache line per sample."""
     n_streams, _, width = side.shape
+    for b in range(min(rows.shape[0], GROUP)):  # the first runs, then each one a group ahead
+        for s in range(n_streams):
+            q = k0[b] + first[s, rows[b]]
+            for j in range(0, width + _LINE, _LINE):
+                prefetch(flat, q + j)
     for b in range(rows.shape[0]):
         i, m = rows[b], slot0 + b
+        if b + GROUP < rows.shape[0]:
+            for s in range(n_streams):
+                q = k0[b + GROUP] + first[s, rows[b + GROUP]]
+                for j in range(0, width + _LINE, _LINE):
+                    prefetch(flat, q + j)
         for s in range(n_streams):
             p = k0[b] + first[s, i]
             row = side[s, m]
