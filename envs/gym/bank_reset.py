@@ -24,6 +24,40 @@ from .plant import LinearPlant
 _PCG64 = np.random.PCG64
 
 
+class EpisodeDraws:
+    """Each vehicle's :class:`.EpisodeDraw` of its current episode (or None before its first),
+    a sequence of ``n``: the compiled reset keeps a bank episode's draws as numbers and makes
+    the tuple when it is read (making and storing them took 0.13 ms of a reset of 84 half
+    cars, for tuples that are rarely read); any other reset stores the tuple."""
+
+    def __init__(self, n: int, classes: tuple[str, ...]) -> None:
+        self.classes = classes
+        self.items: list = [None] * n
+        self.lazy = np.zeros(n, dtype=bool)
+        """Vehicles whose draws are the numbers below, not ``items``."""
+        self.cls = np.zeros(n, dtype=np.int64)
+        self.speed = np.zeros(n)
+        self.offset = np.zeros(n, dtype=np.int64)
+        self.obstacle = np.empty(n, dtype=object)
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def __getitem__(self, i: int) -> EpisodeDraw | None:
+        if self.lazy[i]:
+            self.items[i] = EpisodeDraw(self.classes[self.cls[i]], float(self.speed[i]), None,
+                                        self.obstacle[i], int(self.offset[i]))
+            self.lazy[i] = False
+        return self.items[i]
+
+    def __setitem__(self, i: int, draw: EpisodeDraw) -> None:
+        self.items[i] = draw
+        self.lazy[i] = False
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+
 class BankReset:
     """The compiled reset of a batch ``core`` (see module docstring)."""
 
@@ -54,6 +88,8 @@ class BankReset:
         self.low = np.ascontiguousarray(lay.obs_low[:k], dtype=float)
         self.high = np.ascontiguousarray(lay.obs_high[:k], dtype=float)
         self.classes = ring._classes
+        self.class_names = np.array(self.classes, dtype=object)
+        core.draws = EpisodeDraws(core.n, self.classes)
         # The obstacle types: two parameters each, a height (a pothole's depth, negative) and a
         # length [m], drawn in the kernels; another set of parameters is drawn in Python.
         cfg = ring.roads.config
@@ -113,25 +149,29 @@ class BankReset:
         g = np.empty((core.nr + 2, m))
         sums = core.sums
         bufs = plant._bufs
+        draws = core.draws
         length = core.T if steps is None else min(core.T, steps)
         core._next_end = int(kernel.start(
             u, len(self.classes), self.speeds.size, self.starts, self.sizes, self.speeds, cols,
             first_tick, length, self.exact, ring.roads.lead, ring.bank.flat, ring.t0, ring.base,
             ring.on, ring.off, _NEVER,
             core.first_tick, core.end_tick, core.clipped, sums.squares, sums.fourth, sums.max_abs, sums.power,
-            bufs[0][plant.front - 2], bufs[1][plant.front - 2], cls, speed, offset, g))
+            bufs[0][plant.front - 2], bufs[1][plant.front - 2], cls, speed, offset, g, draws.cls,
+            draws.speed, draws.offset, draws.lazy))
         h = ring.roads.h
         for c, off, grid_steps, r, first_k, first_m in self.fractional:
             _, whole, frac = ring.channels[c]
             kernel.start_channel(cols, offset, speed, GRID, h, ring.roads.lead, off, grid_steps, r,
                                  whole, frac, first_k, first_m, ring._a, ring._keep, ring._frac,
                                  ring.bank.flat, g[c])
-        speeds, classes = speed.tolist(), [self.classes[c] for c in cls.tolist()]
-        obstacle = [None] * m
+        draws.obstacle[cols] = None
+        kinds = np.full(m, "none", dtype=object)
         sel = np.flatnonzero(u[:, 3] < ring.roads.config.obstacle_probability) if self.k == 4 else ()
         if len(sel):
-            self._obstacles(sel, cols, rngs, addrs, speed, speeds, u, first_tick, obstacle)
-        draws = [EpisodeDraw(*d) for d in zip(classes, speeds, [None] * m, obstacle, offset.tolist())]
+            obstacle = self._obstacles(sel, cols, rngs, addrs, speed, u, first_tick)
+            for b, d in zip(sel.tolist(), obstacle):
+                draws.obstacle[cols[b]] = d
+                kinds[b] = d[0]
         ring._obstacles = int(np.count_nonzero(ring.off >= 0))
         if ring._tau0 is not None and first_tick < ring._tau0 + CHUNK:
             ring._copy_new(cols, ring._tau0)  # the rest of this chunk for the new episodes
@@ -148,32 +188,27 @@ class BankReset:
         if type(plant) is ContactPlant:
             plant.mode[cols] = 0  # at rest in static equilibrium every tyre is on the road
             plant._n_flight = int(np.count_nonzero(plant.mode))
-        for b, i in enumerate(col_list):
-            core.draws[i] = draws[b]
         if core.hist is not None:
             core.hist[:, cols] = obs
-        info = {"speed": speeds, "road_class": classes,
-                "obstacle": [d[0] if d else "none" for d in obstacle]}
-        return obs, info
+        return obs, {"speed": speed, "road_class": self.class_names[cls], "obstacle": kinds}
 
-    def _obstacles(self, sel, cols, rngs, addrs, speed, speeds, u, tick0, obstacle) -> None:
+    def _obstacles(self, sel, cols, rngs, addrs, speed, u, tick0) -> list[tuple]:
         """The obstacles of the vehicles ``sel`` of a reset (their first uniform below the
-        obstacle probability) into ``obstacle`` (as :meth:`.EpisodeRoads.obstacle` makes them),
-        placed as :meth:`.ObstaclePatches._place` places them."""
+        obstacle probability), as :meth:`.EpisodeRoads.obstacle` makes them, placed as
+        :meth:`.ObstaclePatches._place` places them."""
         ring = self.core.ring
         if not self.obstacles_compiled:
-            for b in sel.tolist():
-                obstacle[b] = ring.roads.obstacle(rngs[b], speeds[b], float(u[b, 3]))
-            ring._place([(int(cols[b]), EpisodeDraw(None, speeds[b], None, obstacle[b], 0)) for b in sel],
-                        tick0)
-            return
+            v = speed[sel].tolist()
+            obstacle = [ring.roads.obstacle(rngs[b], x, float(u[b, 3])) for b, x in zip(sel.tolist(), v)]
+            placed = [(int(cols[b]), EpisodeDraw(None, x, None, d, 0)) for b, x, d in zip(sel, v, obstacle)]
+            ring._place(placed, tick0)
+            return obstacle
         v = speed[sel]
         kind, values = kernel.obstacle_draws(addrs[sel], len(self.types), self.lows, self.highs,
                                              v * self.run * ring.roads.h)
         types, names = self.types, self.names
-        for b, k, (x, y, z) in zip(sel.tolist(), kind.tolist(), values.tolist()):
-            first, second = names[k]
-            obstacle[b] = (types[k], ((first, x), (second, y), ("position", z)))
+        obstacle = [(types[k], ((names[k][0], x), (names[k][1], y), ("position", z)))
+                    for k, (x, y, z) in zip(kind.tolist(), values.tolist())]
         rows = cols[sel]
         lead = ring.roads.lead
         lo, hi = np.full(sel.size, lead), np.full(sel.size, lead + ring.w0 + 1)
@@ -186,3 +221,4 @@ class BankReset:
                                ring.off)
         if longest > ring._patch_len:
             raise AssertionError("obstacle longer than its patch")
+        return obstacle

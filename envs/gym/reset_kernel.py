@@ -26,11 +26,12 @@ AVAILABLE = njit is not None
 
 def _start(u, nc, ns, starts, sizes, speeds, cols, tick0, length, exact, lead, flat, t0, base,
            on, off, never, first_tick, end_tick, clipped, squares, fourth, max_abs, power, speed0,
-           speed1, cls, speed, offset, g):
+           speed1, cls, speed, offset, g, draw_cls, draw_speed, draw_offset, lazy):
     """Vehicle ``cols[b]``'s episode from its uniforms ``u[b]`` (class, speed, bank offset, as
-    :meth:`.BankReader.draws`), written into the reader's and the core's arrays; the road of
-    the exact channels ``exact`` at t = 0, the speed and 1 into columns of ``g`` (the
-    equilibrium map's input); returns the first time limit of the batch."""
+    :meth:`.BankReader.draws`), written into the reader's and the core's arrays and the
+    draws' (:class:`.bank_reset.EpisodeDraws`); the road of the exact channels ``exact`` at
+    t = 0, the speed and 1 into columns of ``g`` (the equilibrium map's input); returns the
+    first time limit of the batch."""
     nr = g.shape[0] - 2
     for b in range(cols.shape[0]):
         c = min(int(u[b, 0] * nc), nc - 1)
@@ -41,6 +42,7 @@ def _start(u, nc, ns, starts, sizes, speeds, cols, tick0, length, exact, lead, f
         v = speeds[s]
         cls[b], speed[b], offset[b] = c, v, o
         i = cols[b]
+        draw_cls[i], draw_speed[i], draw_offset[i], lazy[i] = c, v, o, True
         t0[i], base[i] = tick0, o
         for q in range(exact.shape[0]):
             g[exact[q], b] = flat[o + lead]

@@ -20,6 +20,7 @@ CASES = [
     ("suspension_gym/HalfCar-v2", {"road": {**ROUGH, "obstacle_probability": 0.0}}),
     ("suspension_gym/QuarterCar-v2", {"road": ROUGH, "sensor_delay": 0.02}),
     ("suspension_gym/QuarterCar-v2", {"road": {**ROUGH, "obstacle_types": ("pothole",)}}),  # no type draw
+    ("suspension_gym/HalfCar-v2", {"road": ROUGH, "python_obstacles": True}),
 ]
 
 
@@ -67,8 +68,12 @@ def test_compiled_reset_is_the_numpy_reset(env_id, kwargs):
     the numpy reset's bit for bit, obstacles and time limits
     included."""
     n = 40
+    kwargs = dict(kwargs)
+    python_obstacles = kwargs.pop("python_obstacles", False)
     fast, ref = _pair(env_id, kwargs, n)
     cf, cr = fast.unwrapped.core, ref.unwrapped.core
+    if python_obstacles:  # the obstacles of other parameter sets: drawn in Python
+        cf._reset_compiled.obstacles_compiled = False
     calls = []
     reset = cf._reset_compiled.reset
     cf._reset_compiled.reset = lambda *a: calls.append(len(a[0])) or reset(*a)
