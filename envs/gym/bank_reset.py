@@ -90,6 +90,7 @@ class BankReset:
         self.classes = ring._classes
         self.class_names = np.array(self.classes, dtype=object)
         core.draws = EpisodeDraws(core.n, self.classes)
+        self._none = np.full(core.n, "none", dtype=object)
         # The obstacle types: two parameters each, a height (a pothole's depth, negative) and a
         # length [m], drawn in the kernels; another set of parameters is drawn in Python.
         cfg = ring.roads.config
@@ -151,13 +152,15 @@ class BankReset:
         bufs = plant._bufs
         draws = core.draws
         length = core.T if steps is None else min(core.T, steps)
-        core._next_end = int(kernel.start(
+        sel = np.empty(m, dtype=np.int64)
+        first_end, n_sel, n_had = kernel.start(
             u, len(self.classes), self.speeds.size, self.starts, self.sizes, self.speeds, cols,
             first_tick, length, self.exact, ring.roads.lead, ring.bank.flat, ring.t0, ring.base,
             ring.on, ring.off, _NEVER,
             core.first_tick, core.end_tick, core.clipped, sums.squares, sums.fourth, sums.max_abs, sums.power,
             bufs[0][plant.front - 2], bufs[1][plant.front - 2], cls, speed, offset, g, draws.cls,
-            draws.speed, draws.offset, draws.lazy))
+            draws.speed, draws.offset, draws.lazy, ring.roads.config.obstacle_probability, sel)
+        core._next_end = int(first_end)
         h = ring.roads.h
         for c, off, grid_steps, r, first_k, first_m in self.fractional:
             _, whole, frac = ring.channels[c]
@@ -165,17 +168,18 @@ class BankReset:
                                  whole, frac, first_k, first_m, ring._a, ring._keep, ring._frac,
                                  ring.bank.flat, g[c])
         draws.obstacle[cols] = None
-        kinds = np.full(m, "none", dtype=object)
-        sel = np.flatnonzero(u[:, 3] < ring.roads.config.obstacle_probability) if self.k == 4 else ()
-        if len(sel):
-            obstacle = self._obstacles(sel, cols, rngs, addrs, speed, u, first_tick)
+        kinds = self._none[:m].copy()
+        early = False
+        if n_sel:
+            sel = sel[:n_sel]
+            obstacle, early = self._obstacles(sel, cols, rngs, addrs, speed, u, first_tick)
             for b, d in zip(sel.tolist(), obstacle):
                 draws.obstacle[cols[b]] = d
                 kinds[b] = d[0]
-        ring._obstacles = int(np.count_nonzero(ring.off >= 0))
+        ring._obstacles += n_sel - n_had  # np.count_nonzero(ring.off >= 0)
         if ring._tau0 is not None and first_tick < ring._tau0 + CHUNK:
             ring._copy_new(cols, ring._tau0)  # the rest of this chunk for the new episodes
-        if len(sel) and np.any(ring.on[cols[sel]] <= first_tick):  # an obstacle under a wheel at t = 0
+        if early:  # an obstacle under a wheel at t = 0
             window = np.empty((ring._rows, m))
             ring._fill(window, cols, first_tick)
             row = 0
@@ -192,17 +196,18 @@ class BankReset:
             core.hist[:, cols] = obs
         return obs, {"speed": speed, "road_class": self.class_names[cls], "obstacle": kinds}
 
-    def _obstacles(self, sel, cols, rngs, addrs, speed, u, tick0) -> list[tuple]:
-        """The obstacles of the vehicles ``sel`` of a reset (their first uniform below the
+    def _obstacles(self, sel, cols, rngs, addrs, speed, u, tick0) -> tuple[list[tuple], bool]:
+        """The obstacles of the vehicles ``sel`` of a reset (their fourth uniform below the
         obstacle probability), as :meth:`.EpisodeRoads.obstacle` makes them, placed as
-        :meth:`.ObstaclePatches._place` places them."""
+        :meth:`.ObstaclePatches._place` places them; and whether a window reaches one at
+        ``tick0``."""
         ring = self.core.ring
         if not self.obstacles_compiled:
             v = speed[sel].tolist()
             obstacle = [ring.roads.obstacle(rngs[b], x, float(u[b, 3])) for b, x in zip(sel.tolist(), v)]
             placed = [(int(cols[b]), EpisodeDraw(None, x, None, d, 0)) for b, x, d in zip(sel, v, obstacle)]
             ring._place(placed, tick0)
-            return obstacle
+            return obstacle, bool(np.any(ring.on[cols[sel]] <= tick0))
         v = speed[sel]
         kind, values = kernel.obstacle_draws(addrs[sel], len(self.types), self.lows, self.highs,
                                              v * self.run * ring.roads.h)
@@ -216,9 +221,9 @@ class BankReset:
             if frac is not None:
                 np.minimum(lo, whole[0, rows], out=lo)
                 np.maximum(hi, whole[-1, rows] + 1, out=hi)
-        longest = kernel.place(rows, v, kind, values, self.sign, lead, ring.roads.h, GRID, ring.roads.n_pts,
-                               lo, hi, ring.w0, tick0, ring._shape, ring.g0, ring.g1, ring._ready, ring.on,
-                               ring.off)
+        longest, early = kernel.place(rows, v, kind, values, self.sign, lead, ring.roads.h, GRID,
+                                      ring.roads.n_pts, lo, hi, ring.w0, tick0, ring._shape, ring.g0, ring.g1,
+                                      ring._ready, ring.on, ring.off)
         if longest > ring._patch_len:
             raise AssertionError("obstacle longer than its patch")
-        return obstacle
+        return obstacle, bool(early)

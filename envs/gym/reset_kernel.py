@@ -26,14 +26,19 @@ AVAILABLE = njit is not None
 
 def _start(u, nc, ns, starts, sizes, speeds, cols, tick0, length, exact, lead, flat, t0, base,
            on, off, never, first_tick, end_tick, clipped, squares, fourth, max_abs, power, speed0,
-           speed1, cls, speed, offset, g, draw_cls, draw_speed, draw_offset, lazy):
+           speed1, cls, speed, offset, g, draw_cls, draw_speed, draw_offset, lazy, p, sel):
     """Vehicle ``cols[b]``'s episode from its uniforms ``u[b]`` (class, speed, bank offset, as
     :meth:`.BankReader.draws`), written into the reader's and the core's arrays and the
     draws' (:class:`.bank_reset.EpisodeDraws`); the road of the exact channels ``exact`` at
-    t = 0, the speed and 1 into columns of ``g`` (the equilibrium map's input); returns the
-    first time limit of the batch."""
+    t = 0, the speed and 1 into columns of ``g`` (the equilibrium map's input). The vehicles
+    with an obstacle (fourth uniform below ``p``) into ``sel``. Returns (the first time limit
+    of the batch, the vehicles with an obstacle, those whose last episode had one)."""
     nr = g.shape[0] - 2
+    n_sel, n_had = 0, 0
     for b in range(cols.shape[0]):
+        if u.shape[1] > 3 and u[b, 3] < p:
+            sel[n_sel] = b
+            n_sel += 1
         c = min(int(u[b, 0] * nc), nc - 1)
         s = min(int(u[b, 1] * ns), ns - 1)
         j = c * ns + s
@@ -47,6 +52,7 @@ def _start(u, nc, ns, starts, sizes, speeds, cols, tick0, length, exact, lead, f
         for q in range(exact.shape[0]):
             g[exact[q], b] = flat[o + lead]
         g[nr, b], g[nr + 1, b] = v, 1.0
+        n_had += off[i] >= 0
         on[i], off[i] = never, -1
         first_tick[i], end_tick[i] = tick0, tick0 + length
         clipped[i] = 0
@@ -60,7 +66,7 @@ def _start(u, nc, ns, starts, sizes, speeds, cols, tick0, length, exact, lead, f
     first = end_tick[0]
     for i in range(1, end_tick.shape[0]):
         first = end_tick[i] if end_tick[i] < first else first
-    return first
+    return first, n_sel, n_had
 
 
 def _start_channel(cols, offset, speed, grid, h, lead, off, steps, r, whole, frac, first_k, first_m,
@@ -103,8 +109,8 @@ def _place(cols, speed, kind, values, sign, lead, h, grid, n_pts, lo, hi, w0, ti
     two parameters of type ``kind`` and the position [m]) of vehicles ``cols``: their grid
     points and the ticks their windows reach them (``lo``, ``hi``: each vehicle's first and
     one past its last grid point a step reads, from its step's first); returns the longest
-    patch, in grid points."""
-    longest = 0
+    patch, in grid points, and whether a window reaches its obstacle at ``tick0``."""
+    longest, early = 0, False
     for b in range(cols.shape[0]):
         i = cols[b]
         step = grid * speed[b] * h
@@ -119,7 +125,8 @@ def _place(cols, speed, kind, values, sign, lead, h, grid, n_pts, lo, hi, w0, ti
         ready[i] = False
         on[i] = tick0 + max((a - hi[b]) // w0 - 1, 0)
         off[i] = tick0 + (z - lo[b]) // w0 + 1
-    return longest
+        early = early or on[i] <= tick0
+    return longest, early
 
 
 _MASK32 = np.uint64(0xFFFFFFFF)
