@@ -33,7 +33,8 @@ if AVAILABLE:
     from numba.core import cgutils
     from numba.extending import intrinsic
 
-    # LLVM names the intrinsic by its pointer type: opaque pointers from LLVM 17 on.
+    # LLVM names the intrinsic by its pointer type: opaque pointers from LLVM 17 on (the older
+    # name compiles there too, upgraded by LLVM; checked with LLVM 22).
     _PREFETCH = "llvm.prefetch.p0" if llvmlite.binding.llvm_version_info[0] >= 17 else "llvm.prefetch.p0i8"
 
     @intrinsic
