@@ -90,26 +90,37 @@ def _finish(ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl
             for b in range(width):
                 dest[b] = q[b]
         total = quad[n_quad - 1, v0:v1]
-        for b in range(width):  # the task's rules (Task.end)
-            v = v0 + b
-            travel_hit, lift_hit = top_t[b] > 1.0, top_l[b] > 1.0
-            term = False
-            if travel_hit or lift_hit:
-                n_hit += 1
-                term = (travel_hit and ip[P_TRAVEL_TERM] != 0) or (lift_hit and ip[P_LIFT_TERM] != 0)
-                t_pen = fp[0] * (ip[P_T] - (tick - first_tick[v])) if term else 0.0
-                l_pen = -fp[1] if (lift_hit and fp[1] > 0.0) else 0.0
-                term_pen[v], lift_pen[v] = t_pen, l_pen
-                reward[v] = total[b] + l_pen + t_pen
-            else:
-                term_pen[v], lift_pen[v] = 0.0, 0.0
-                reward[v] = total[b]
-            terminated[v] = term
-            trunc = end_tick[v] <= tick
-            truncated[v] = trunc
-            if (term or trunc) and active[v]:
-                ended[n_ended] = v
-                n_ended += 1
+        # The task's rules (Task.end): first as if no vehicle were at a limit (branch-free
+        # passes), then, in a block where one is or an episode reaches its time limit, vehicle
+        # by vehicle (a branch per vehicle in every block cost about 0.04 ms a step of 4096).
+        worst = -np.inf
+        for b in range(width):
+            x = top_t[b] if top_t[b] > top_l[b] else top_l[b]
+            worst = x if x > worst else worst
+        rew, t_row, l_row = reward[v0:v1], term_pen[v0:v1], lift_pen[v0:v1]
+        te, tr, last = terminated[v0:v1], truncated[v0:v1], end_tick[v0:v1]
+        n_trunc = 0
+        for b in range(width):
+            rew[b], t_row[b], l_row[b], te[b] = total[b], 0.0, 0.0, False
+            trunc = last[b] <= tick
+            tr[b] = trunc
+            n_trunc += trunc
+        if worst > 1.0 or n_trunc:
+            for b in range(width):
+                v = v0 + b
+                travel_hit, lift_hit = top_t[b] > 1.0, top_l[b] > 1.0
+                term = False
+                if travel_hit or lift_hit:
+                    n_hit += 1
+                    term = (travel_hit and ip[P_TRAVEL_TERM] != 0) or (lift_hit and ip[P_LIFT_TERM] != 0)
+                    t_pen = fp[0] * (ip[P_T] - (tick - first_tick[v])) if term else 0.0
+                    l_pen = -fp[1] if (lift_hit and fp[1] > 0.0) else 0.0
+                    term_pen[v], lift_pen[v] = t_pen, l_pen
+                    reward[v] = total[b] + l_pen + t_pen
+                    terminated[v] = term
+                if (term or tr[b]) and active[v]:
+                    ended[n_ended] = v
+                    n_ended += 1
         for k in range(rec_rows.size):
             src, dest = out[rec_rows[k], v0:v1], record[k, v0:v1]
             for b in range(width):
