@@ -78,6 +78,11 @@ class SuspensionVectorEnv(CoreDescription, VectorEnv):
         self._all = np.ones(num_envs, dtype=bool)
         self._all.setflags(write=False)
         self._renderer = None
+        # The step info's keys and their mask keys, and the output rows of its signals.
+        names = [*(f"reward_{k}" for k in TERMS), "reward_liftoff", "reward_termination", "action_clipped",
+                 *self.core.layout.rec_names]
+        self._info_keys = [(k, f"_{k}") for k in names]
+        self._rec_rows = np.array(self.core.layout.rec_rows, dtype=np.intp)
 
     def episode_road(self, i: int) -> EpisodeRoad:
         """Sub-environment ``i``'s current episode road, rebuilt with the roads module."""
@@ -162,7 +167,6 @@ class SuspensionVectorEnv(CoreDescription, VectorEnv):
         partial = mask is not self._all
         mask = mask.copy() if partial else mask
         info: dict[str, Any] = {}
-        lay = self.core.layout
         out = self.core.plant.out
         # Fresh 2-D arrays whose rows become the info values (one copy each, not one per key).
         n_terms = len(TERMS)
@@ -170,17 +174,15 @@ class SuspensionVectorEnv(CoreDescription, VectorEnv):
         np.negative(res.quad[:n_terms], out=terms[:n_terms])
         pen = res.penalties
         terms[n_terms:] = (pen["liftoff"], pen["termination"]) if pen else 0.0
-        signals = out[list(lay.rec_rows)]
+        signals = out.take(self._rec_rows, axis=0)
         clipped = np.array(res.clipped)
         if partial:  # as SyncVectorEnv: 0 where absent (a few vehicles: by index, not by mask)
             absent = np.flatnonzero(~mask)
             terms[:, absent] = 0.0
             signals[:, absent] = 0.0
             clipped[absent] = 0
-        names = [*(f"reward_{k}" for k in TERMS), "reward_liftoff", "reward_termination"]
-        values = [*zip(names, terms), ("action_clipped", clipped), *zip(lay.rec_names, signals)]
-        for key, v in values:
-            info[key], info[f"_{key}"] = v, mask
+        for (key, mask_key), v in zip(self._info_keys, [*terms, clipped, *signals]):
+            info[key], info[mask_key] = v, mask
         if res.metrics is not None:
             ended = np.zeros(self.num_envs, dtype=bool)
             ended[res.ended] = True
