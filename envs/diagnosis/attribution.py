@@ -24,6 +24,7 @@ from ..config import Vehicle
 from .candidates import Candidate
 from .dataset import LogSet
 from .gap import noise_floor
+from .relevance import offset_confounded
 from .replay import rk4_step
 from .uncertainty import intervals
 from .variant import Variant
@@ -153,6 +154,7 @@ class Attributor:
         (:func:`.candidates.measurement_candidate`) once the selection has chosen it."""
         self.pool: Any = None
         """A :class:`.parallel.FitPool` for the independent fits, or ``None`` (serial)."""
+        self._nominal_means: dict[str, float] | None = None
 
     def __getstate__(self) -> dict:
         # A worker's copy fits serially and has no progress bar of its own.
@@ -332,6 +334,33 @@ class Attributor:
             dd = float(d @ d)
             scores[n] = float(base @ d) ** 2 / dd if dd > 0 else 0.0
         return scores
+
+    def irrelevant(self, scored: Scored) -> dict[str, str]:
+        """:meth:`Scored.irrelevant`, plus every sensor offset within the tolerance of the mean
+        shift that the explanation's vehicle effects give its channel
+        (:func:`.relevance.offset_confounded`)."""
+        out = scored.irrelevant(self.nominal)
+        offsets = [t for t in scored.terms if t.name.startswith("sensor_offset.") and t.name not in out]
+        effects = [t for t in scored.terms if t.candidate.kind not in ("sensor", "chain")]
+        if offsets and effects:
+            shift = self._mean_shift(effects)
+            for t in offsets:
+                why = offset_confounded(t.values["offset"], shift[t.name.split(".", 1)[1]])
+                if why is not None:
+                    out[t.name] = why
+        return out
+
+    def _mean_shift(self, terms: list[Term]) -> dict[str, float]:
+        """Change of every channel's mean replay on the fit logs that ``terms`` make."""
+        def means(terms: list[Term]) -> dict[str, float]:
+            with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+                replay = self.fit_set.predict_variant(self.compose(terms), max_step=self._step(terms))
+            return {c: float(np.mean(np.concatenate(self.fit_set.predicted(replay, c))))
+                    for c in self.fit_set.channels}
+
+        if self._nominal_means is None:
+            self._nominal_means = means([])
+        return {c: m - self._nominal_means[c] for c, m in means(terms).items()}
 
     def tick(self, label: str) -> None:
         """Advance the progress bar by one fit, labelled."""

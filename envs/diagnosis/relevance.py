@@ -25,6 +25,12 @@ tolerances are a few per cent), and a model-form mismatch elsewhere (a mount law
 catalogue, seen at 3.1 %) is absorbed by a small gain change otherwise."""
 SENSOR_OFFSET_TOLERANCE = 0.05
 """Sensor offset below this fraction of the channel's RMS is "nominal within tolerance"."""
+OFFSET_SHIFT_TOLERANCE = 0.25
+"""Sensor offset below this fraction of the mean shift that the explanation's vehicle effects
+give its channel is their model form, not the sensor: an asymmetric damper pumps the mean
+deflection by centimetres, and a real damper's knees, which the catalogue's law does not follow
+exactly, leave a mean error of about a tenth of that (an independent asymmetric damper with
+knees: 0.83 mm beside a 10 mm shift), which an offset absorbs."""
 ASYMMETRY_TOLERANCE = 0.15
 """Rebound/compression damping ratio within this of 1 is a symmetric damper."""
 KNEE_TOLERANCE = 0.15
@@ -100,6 +106,18 @@ def irrelevance(cand: Candidate, values: dict[str, float], nominal: Vehicle,
         if rep["time_constant"] < LAG_TOLERANCE and rep["delay"] < LAG_TOLERANCE:
             return "lag time constant and dead time both below 0.5 ms"
         return None
+    return None
+
+
+def offset_confounded(offset: float, shift: float) -> str | None:
+    """Why a sensor ``offset`` is the explanation's model form (``None`` when it is not).
+
+    ``shift``: change of the channel's mean replay that the explanation's vehicle effects make
+    (same unit as ``offset``).
+    """
+    if abs(offset) < OFFSET_SHIFT_TOLERANCE * abs(shift):
+        return (f"offset {offset:.3g} within {100 * OFFSET_SHIFT_TOLERANCE:.0f} % of the mean shift "
+                f"{shift:.3g} that the other effects give the channel: their model form, not the sensor")
     return None
 
 

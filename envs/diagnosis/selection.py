@@ -55,7 +55,7 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
             break
         if current is None:
             trials = [by_name[n] for n in pool
-                      if by_name[n].j_holdout < j_nominal and not by_name[n].irrelevant(att.nominal)]
+                      if by_name[n].j_holdout < j_nominal and not att.irrelevant(by_name[n])]
         else:
             scores = att.screen(current, pool, by_name)
             steps.append({"step": "screen", "explanation": list(chosen), "scores": scores})
@@ -92,7 +92,7 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
         added = best.n_params - (current.n_params if current else 0)
         need = rules.threshold(j_cur, j_noise, added)
         gain = j_cur - best.j_holdout
-        why = best.irrelevant(att.nominal).get(best.names[-1])
+        why = att.irrelevant(best).get(best.names[-1])
         accepted = gain > need and why is None
         steps.append({"step": "add", "candidate": best.names[-1], "explanation": list(best.names),
                       "holdout_J": best.j_holdout, "improvement": gain, "required": need,
@@ -108,7 +108,7 @@ def _backward(att: Attributor, singles: list[Scored], current: Scored, j_noise: 
     by_name = {s.names[0]: s for s in singles}
     changed = True
     while changed and len(current.terms) > 1:
-        stale = current.irrelevant(att.nominal)
+        stale = att.irrelevant(current)
         if stale:
             name = next(iter(stale))
             rest = [u for u in current.terms if u.name != name]
@@ -176,7 +176,7 @@ def _best_pair(att: Attributor, singles: list[Scored], j_nominal: float, j_noise
     for (a, b), pair in zip(pool, fitted):
         # Each member must be needed: the pair must beat either member alone by the threshold.
         needed = all(alone.j_holdout - pair.j_holdout > att.rules.threshold(alone.j_holdout, j_noise, k)
-                     for alone, k in ((a, b.n_params), (b, a.n_params))) and not pair.irrelevant(att.nominal)
+                     for alone, k in ((a, b.n_params), (b, a.n_params))) and not att.irrelevant(pair)
         if needed and (best is None or _penalised(pair, att, j_noise) < _penalised(best, att, j_noise)):
             best = pair
     if best is not None:

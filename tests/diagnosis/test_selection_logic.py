@@ -58,6 +58,9 @@ class ScriptedAttributor:
         linear = all(t.name in ("damping", "chain") for t in terms)
         return SimpleNamespace(vehicle=SimpleNamespace(build=lambda: SimpleNamespace(is_linear=linear)))
 
+    def irrelevant(self, scored):
+        return scored.irrelevant(self.nominal)
+
     def tick(self, label):
         pass
 
@@ -181,3 +184,39 @@ def test_the_screens_first_choice_is_refitted_jointly_wherever_it_ranks_held():
     second = next(s for s in steps if s["step"] == "add" and len(s["explanation"]) == 2)
     assert set(second["explanation"]) == {"a", "b"} and second["accepted"]
     assert second["holdout_J"] == joint[("a", "b")]
+
+
+def test_an_offset_within_an_asymmetric_dampers_mean_shift_is_its_model_form(tmp_path, nominal, make_pair):
+    """An asymmetric damper pumps the mean deflection; a sensor offset of a tenth of that shift
+    is what a real damper's other law leaves (model form), a large one is a sensor's own."""
+    import numpy as np
+
+    from suspension_gym.envs.diagnosis.attribution import Attributor
+    from suspension_gym.envs.diagnosis.candidates import build_candidates
+    from suspension_gym.envs.diagnosis.dataset import LogSet
+    from suspension_gym.envs.diagnosis.diagnose import load_logs
+
+    asym = {"rebound_damping": 4200.0, "compression_damping": 1300.0}
+    fit, hold = load_logs(*[[p] for p in make_pair(tmp_path, nominal, {"damper_asymmetry": asym}, seed=5,
+                                                   duration=6.0)])
+    channels = fit[0].channels
+    att = Attributor(nominal, LogSet(fit, channels), LogSet(hold, channels))
+    cands, _ = build_candidates(nominal, np.zeros(8), True, channels=dict(att.fit_set.scale))
+    by = {c.name: c for c in cands}
+    damper = Term(by["damper_asymmetry"], asym)
+    shift = att._mean_shift([damper])["susp_defl"]
+    # The independent truth (solve_ivp) shows the same pumping as the replay's law.
+    logged = float(np.mean(np.concatenate(att.fit_set.measured["susp_defl"])))
+    nominal_mean = logged - shift
+    assert abs(shift) > 0.2 * att.fit_set.scale["susp_defl"] and abs(nominal_mean) < 0.2 * abs(shift)
+
+    def offset(b):
+        return Term(by["sensor_offset.susp_defl"], {"offset": b})
+
+    def scored(terms):
+        return Scored(terms, 0.0, 0.0, gap_dict({"x": 0.1}), gap_dict({"x": 0.1}), gap_dict({"x": 0.1}))
+
+    small, large = 0.1 * shift, 0.6 * shift
+    assert "model form" in att.irrelevant(scored([damper, offset(small)]))["sensor_offset.susp_defl"]
+    assert att.irrelevant(scored([damper, offset(large)])) == {}
+    assert att.irrelevant(scored([offset(small)])) == {}  # no effect shifts the mean: the sensor's
