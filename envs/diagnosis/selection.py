@@ -70,14 +70,7 @@ def _forward(att: Attributor, singles: list[Scored], current: Scored | None, j_n
             def free(n: str) -> set[str] | None:
                 return None if by_name[n].terms[0].candidate.kind in ("parameter", "chain") else {n}
 
-            # A candidate whose solo fit is a practical no-change starts from its grid instead:
-            # that fit sits at the law's degenerate end (a lag at its floor, where the RK4 step is
-            # sized for the fastest pole the bounds allow: minutes per half-car fit).
-            def start(n: str) -> dict[str, float]:
-                solo = by_name[n].terms[0]
-                return dict(solo.candidate.starts()[0] if att.irrelevant(by_name[n]) else solo.values)
-
-            jobs = [([*current.terms, Term(by_name[n].terms[0].candidate, start(n))],
+            jobs = [([*current.terms, Term(by_name[n].terms[0].candidate, dict(by_name[n].terms[0].values))],
                      {"grid_for": n, "free": free(n), "max_nfev": rules.joint_nfev}) for n in ranked]
             trials = [t for t in att.fit_many(jobs, [f"{'+'.join(chosen)}+{n}" for n in ranked])
                       if not t.failed]

@@ -138,31 +138,6 @@ def test_a_chain_reading_is_tried_with_the_earlier_terms_free():
     assert tried[("knee", "chain")] is None and tried[("knee", "friction")] == {"friction"}
 
 
-def test_a_candidate_whose_solo_fit_is_a_no_change_is_tried_from_its_grid():
-    # A lag fitted alone to logs without one ends at its floor, where a replay's RK4 step is
-    # sized for the fastest pole the bounds allow; tried on top of other terms from there, one
-    # half-car fit took minutes. It starts from its grid instead.
-    seen = []
-
-    class Recording(ScriptedAttributor):
-        def fit(self, terms, grid_for=None, free=None, max_nfev=None, retries=1):
-            seen.append({t.name: dict(t.values) for t in terms})
-            scored = super().fit(terms, grid_for, free, max_nfev, retries)
-            if [t.name for t in terms] == ["friction"]:  # alone: at its floor
-                return self._scored([Term(terms[0].candidate, {"p0": 0.1})], scored.j_holdout)
-            return scored
-
-        def irrelevant(self, scored):
-            at_floor = [t.name for t in scored.terms if t.name == "friction" and t.values["p0"] == 0.1]
-            return {n: "at its floor" for n in at_floor}
-
-    att = Recording()
-    att.rules = SelectionRules(max_effects=2)
-    select(att, [_cand("knee", 2), _cand("friction"), _cand("damping")], J_NOMINAL, gap_dict({"x": NOISE}))
-    trial = next(v for v in seen if set(v) == {"knee", "friction"})
-    assert trial["friction"] == {"p0": 1.0}  # the grid's start, not the solo fit's floor
-
-
 def test_a_candidate_that_cannot_be_fitted_loses_and_the_selection_goes_on():
     class Failing(ScriptedAttributor):
         def fit(self, terms, grid_for=None, free=None, max_nfev=None, retries=1):
