@@ -30,11 +30,11 @@ from .uncertainty import intervals
 from .variant import Variant
 
 PENALTY_J = 100.0
+"""Objective returned for parameter values the model rejects or that diverge."""
 
 
 class NoValidStart(ValueError):
     """Every start of a fit gave an invalid or diverging replay."""
-"""Objective returned for parameter values the model rejects or that diverge."""
 
 
 @dataclass(frozen=True)
@@ -352,9 +352,9 @@ class Attributor:
 
     def _mean_shift(self, terms: list[Term]) -> dict[str, float]:
         """Change of every channel's mean replay on the fit logs that ``terms`` make."""
-        def means(terms: list[Term]) -> dict[str, float]:
+        def means(ts: list[Term]) -> dict[str, float]:
             with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-                replay = self.fit_set.predict_variant(self.compose(terms), max_step=self._step(terms))
+                replay = self.fit_set.predict_variant(self.compose(ts), max_step=self._step(ts))
             return {c: float(np.mean(np.concatenate(self.fit_set.predicted(replay, c))))
                     for c in self.fit_set.channels}
 
