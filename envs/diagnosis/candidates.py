@@ -69,6 +69,21 @@ STIFF_MARGIN = 1.5
 """A local fit sizes its RK4 step for parameters this much stiffer than its start."""
 CONFLICTS = {frozenset(("damper_asymmetry", "damping_error"))}
 """Pairs that cannot be told apart: an asymmetric damper replaces the linear damping."""
+def fastest_pole_bound(tau: float, floor: float) -> float:
+    """Smallest ``m`` of ``m tau^2 F'' + tau F' + F = u`` [-] whose faster pole has a time
+    constant of at least ``floor`` [s] (``tau`` [s]: the sum of both time constants).
+
+    The lag's floor says a lag of ``floor`` is no lag; a parasitic pole faster than that is
+    no lag either, and left free it sizes the RK4 step: just above ``m``'s floor of 0.05 with
+    ``tau`` at its floor, the fast pole sits at 95 000 1/s (a 16 us step on a 40 s log).
+    With ``(1 + s t1)(1 + s floor)``, ``t1 = tau - floor``, the mean delay ``tau`` is kept;
+    below ``tau = 2 floor`` both poles meet (critical damping, ``m = 1/4``).
+    """
+    if tau <= 2 * floor:
+        return 0.25
+    return floor * (tau - floor) / tau**2
+
+
 @dataclass(frozen=True)
 class ParamSpec:
     """One free parameter: catalogue name, SI bounds and coarse starting grid."""
@@ -185,6 +200,9 @@ class Candidate:
             # A value missing (a report of an older catalogue, a first-order lag) stays absent.
             if s.floor_is_zero and s.name in out and out[s.name] <= s.lower * (1 + 1e-6):
                 out[s.name] = 0.0
+        if self.name == "actuator_lag" and out.get("second_order", 0.0) > 0 and out["time_constant"] > 0:
+            out["second_order"] = max(out["second_order"],
+                                      fastest_pole_bound(out["time_constant"], self.specs[0].lower))
         return out
 
     def apply(self, variant: Variant, values: dict[str, float], nominal: Vehicle) -> Variant:
