@@ -102,3 +102,37 @@ def test_step_sizing_near_a_floor_keeps_the_law(nominal):
     stiff = lag.stiff_values({"time_constant": 0.01, "delay": 0.0, "second_order": 0.06})
     assert lag.report(stiff, nominal)["second_order"] > 0
     assert stiff["second_order"] == pytest.approx(lag.specs[2].lower, rel=1e-4)
+
+
+@pytest.mark.parametrize("tau", [2.02e-4, 3.0e-4, 1e-3, 0.003, 0.01, 0.1])
+@pytest.mark.parametrize("m", [0.0501, 0.06, 0.2, 0.6, 2.0])
+def test_second_order_lag_poles_never_beat_the_lag_floor(nominal, tau, m):
+    # The replayed law's poles, from the vehicle it builds (not from the clamp's own formula):
+    # the faster time constant stays at the floor or above (half the floor where both poles meet),
+    # the mean delay (sum of time constants) is the fitted tau, and a law already slower is kept.
+    cands, _ = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
+    lag = next(c for c in cands if c.name == "actuator_lag")
+    floor = lag.specs[0].lower
+    law = lag.apply(Variant(nominal), {"time_constant": tau, "delay": 1e-4, "second_order": m},
+                    nominal).vehicle.effects.actuator_lag
+    poles = np.roots([law.second_order * law.time_constant**2, law.time_constant, 1.0])
+    assert law.time_constant == tau
+    assert np.sum(-1 / poles).real == pytest.approx(tau, rel=1e-9)
+    # (a double root splits by ~1e-8 relative in np.roots)
+    assert min(-1 / poles.real) >= (floor if tau >= 2 * floor else tau / 2) * (1 - 1e-6)
+    fast = (1 - np.sqrt(max(0.0, 1 - 4 * m))) * tau / 2  # faster time constant of m as fitted
+    if m > 0.25 or fast >= floor:
+        assert law.second_order == m
+
+
+def test_lag_at_its_floors_keeps_the_half_car_step_near_a_first_order_lag():
+    # With time constant and m at their floors the fast pole once sized a 16 us RK4 step.
+    from suspension_gym.envs.diagnosis.replay import rk4_step
+
+    half = load_vehicle("ford_ka_ev_half_car").with_effects({"coulomb_friction": {"friction_force": 50.0}})
+    cands, _ = build_candidates(half, np.linspace(-0.03, 0.03, 100), has_force=True)
+    lag = next(c for c in cands if c.name == "actuator_lag")
+    floors = {s.name: s.lower for s in lag.specs}
+    stiff = lag.apply(Variant(half), lag.stiff_values(floors), half).vehicle
+    assert stiff.effects.actuator_lag.second_order > 0
+    assert rk4_step(stiff) >= 1.4e-4
