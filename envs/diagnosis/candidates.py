@@ -69,7 +69,9 @@ STIFF_MARGIN = 1.5
 """A local fit sizes its RK4 step for parameters this much stiffer than its start."""
 CONFLICTS = {frozenset(("damper_asymmetry", "damping_error"))}
 """Pairs that cannot be told apart: an asymmetric damper replaces the linear damping."""
-def fastest_pole_bound(tau: float, floor: float) -> float:
+
+
+def second_order_floor(tau: float, floor: float) -> float:
     """Smallest ``m`` of ``m tau^2 F'' + tau F' + F = u`` [-] whose faster pole has a time
     constant of at least ``floor`` [s] (``tau`` [s]: the sum of both time constants).
 
@@ -202,7 +204,7 @@ class Candidate:
                 out[s.name] = 0.0
         if self.name == "actuator_lag" and out.get("second_order", 0.0) > 0 and out["time_constant"] > 0:
             out["second_order"] = max(out["second_order"],
-                                      fastest_pole_bound(out["time_constant"], self.specs[0].lower))
+                                      second_order_floor(out["time_constant"], self.specs[0].lower))
         return out
 
     def apply(self, variant: Variant, values: dict[str, float], nominal: Vehicle) -> Variant:

@@ -15,6 +15,11 @@ ISSUE_CANDIDATES = {"damper_asymmetry", "damper_knee", "coulomb_friction", "bump
                     "spring_stiffness_error", "damping_error", "tire_stiffness_error", "actuator_gain"}
 
 
+def _lag_candidate(vehicle):
+    cands, _ = build_candidates(vehicle, np.linspace(-0.03, 0.03, 100), has_force=True)
+    return next(c for c in cands if c.name == "actuator_lag")
+
+
 def test_every_issue_candidate_is_built(nominal):
     cands, skipped = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
     assert {c.name for c in cands} == ISSUE_CANDIDATES == set(CANDIDATE_NAMES)
@@ -82,8 +87,7 @@ def test_mount_candidate_fits_the_rubber_branch(nominal):
 
 
 def test_actuator_lag_candidate_is_first_or_second_order(nominal):
-    cands, _ = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
-    lag = next(c for c in cands if c.name == "actuator_lag")
+    lag = _lag_candidate(nominal)
     assert [s.name for s in lag.specs] == ["time_constant", "delay", "second_order"]
     floor = {"time_constant": 0.01, "delay": 0.004, "second_order": lag.specs[2].lower}
     first = lag.apply(Variant(nominal), floor, nominal)
@@ -97,8 +101,7 @@ def test_actuator_lag_candidate_is_first_or_second_order(nominal):
 def test_step_sizing_near_a_floor_keeps_the_law(nominal):
     # m = 0.06 sizes the step for m just above the 0.05 floor (a fast second-order pole), not at
     # the floor, which reports m = 0 (a first-order lag, far less stiff).
-    cands, _ = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
-    lag = next(c for c in cands if c.name == "actuator_lag")
+    lag = _lag_candidate(nominal)
     stiff = lag.stiff_values({"time_constant": 0.01, "delay": 0.0, "second_order": 0.06})
     assert lag.report(stiff, nominal)["second_order"] > 0
     assert stiff["second_order"] == pytest.approx(lag.specs[2].lower, rel=1e-4)
@@ -110,8 +113,7 @@ def test_second_order_lag_poles_never_beat_the_lag_floor(nominal, tau, m):
     # The replayed law's poles, from the vehicle it builds (not from the clamp's own formula):
     # the faster time constant stays at the floor or above (half the floor where both poles meet),
     # the mean delay (sum of time constants) is the fitted tau, and a law already slower is kept.
-    cands, _ = build_candidates(nominal, np.linspace(-0.03, 0.03, 100), has_force=True)
-    lag = next(c for c in cands if c.name == "actuator_lag")
+    lag = _lag_candidate(nominal)
     floor = lag.specs[0].lower
     law = lag.apply(Variant(nominal), {"time_constant": tau, "delay": 1e-4, "second_order": m},
                     nominal).vehicle.effects.actuator_lag
@@ -130,8 +132,7 @@ def test_lag_at_its_floors_keeps_the_half_car_step_near_a_first_order_lag():
     from suspension_gym.envs.diagnosis.replay import rk4_step
 
     half = load_vehicle("ford_ka_ev_half_car").with_effects({"coulomb_friction": {"friction_force": 50.0}})
-    cands, _ = build_candidates(half, np.linspace(-0.03, 0.03, 100), has_force=True)
-    lag = next(c for c in cands if c.name == "actuator_lag")
+    lag = _lag_candidate(half)
     floors = {s.name: s.lower for s in lag.specs}
     stiff = lag.apply(Variant(half), lag.stiff_values(floors), half).vehicle
     assert stiff.effects.actuator_lag.second_order > 0
