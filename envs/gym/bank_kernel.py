@@ -10,7 +10,10 @@ the same few cache lines of the bank. Same points and the same
 operations in the same order, so equal to the numpy copy bit for bit (tested). Each step's
 read of the rows (row copies of the time-major buffer) and the obstacle patches of the vehicles that reach
 theirs are compiled too (0.08-0.2 ms a step of fancy indexing in numpy where a tenth of the
-vehicles have an obstacle placed), equal to the numpy read bit for bit. Without numba
+vehicles have an obstacle placed), equal to the numpy read bit for bit. The chunk's copy,
+the step's read and the side buffer's read run on numba's threads, over parts of the
+vehicles (half car, 4096 vehicles, one thread -> two: the copy 3.3 -> 1.5 ms a chunk, the side read
+0.12 -> 0.07 ms a step); each sample is written once, by the same operations. Without numba
 installed (``pip install suspension-gym[fast]``) the numpy copy runs.
 """
 
@@ -19,9 +22,9 @@ from __future__ import annotations
 import numpy as np
 
 try:
-    from numba import njit
+    from numba import njit, prange
 except ImportError:  # the numpy copy runs instead
-    njit = None
+    njit, prange = None, range
 
 AVAILABLE = njit is not None
 """Whether numba is installed, so that :func:`copy_rows` is compiled."""
@@ -72,16 +75,30 @@ of 8, 1.3-1.9 in groups of 64; half car 4.5-5.4, 3.5-4.4, 2.4-3.1, 4.5; a reset'
 cars into the side buffer 51-88 us without, 31-54 us prefetched 8 ahead)."""
 
 
+SEGMENTS = 8
+"""Parts the compiled copy and read split the vehicles into, shared out over numba's threads
+(a vehicle's samples do not depend on them)."""
+
+
 def _copy_rows(flat, k0, rows, first, keep, frac, exact, bufs):
     """For vehicle ``i = rows[b]`` and stream ``s``, from ``p = k0[b] + first[s, i]``:
     ``bufs[s, j, i] = flat[p + j]`` (an exact stream) or
     ``flat[p + j] keep[s, i] + flat[p + j + 1] frac[s, i]``, in groups of :data:`GROUP`
-    vehicles."""
-    n_streams, width, _ = bufs.shape
+    vehicles, the :data:`SEGMENTS` parts of ``rows`` in parallel."""
     m = rows.shape[0]
+    part = -(-m // (SEGMENTS * GROUP)) * GROUP
+    for seg in prange(SEGMENTS):
+        lo = seg * part
+        if lo < m:
+            _copy_part(flat, k0, rows, first, keep, frac, exact, bufs, lo, min(m, lo + part))
+
+
+def _copy_part(flat, k0, rows, first, keep, frac, exact, bufs, lo, m):
+    """:func:`_copy_rows` of ``rows[lo:m]``."""
+    n_streams, width, _ = bufs.shape
     p = np.empty(GROUP, dtype=np.int64)
     kk, tt = np.empty(GROUP), np.empty(GROUP)
-    for b0 in range(0, m, GROUP):
+    for b0 in range(lo, m, GROUP):
         g = min(GROUP, m - b0)
         for b in range(b0 + GROUP, min(b0 + 2 * GROUP, m)):  # the next group's runs, meanwhile
             i = rows[b]
@@ -110,14 +127,19 @@ def _copy_rows(flat, k0, rows, first, keep, frac, exact, bufs):
 
 def _read_rows(bufs, k, plan, dest):
     """A step's samples from the row buffers: for each stream ``(start, step, s, p)`` of
-    ``plan``, ``dest[start + j step] = bufs[s, k + j]`` for ``j < p`` (rows over the vehicles)."""
+    ``plan``, ``dest[start + j step] = bufs[s, k + j]`` for ``j < p`` (rows over the vehicles;
+    the :data:`SEGMENTS` parts of them in parallel)."""
     n = dest.shape[1]
-    for q in range(plan.shape[0]):
-        start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
-        for j in range(p):
-            src, row = bufs[s, k + j], dest[start + j * step]
-            for i in range(n):
-                row[i] = src[i]
+    part = -(-n // (SEGMENTS * _LINE)) * _LINE
+    for seg in prange(SEGMENTS):
+        lo = seg * part
+        hi = min(n, lo + part)
+        for q in range(plan.shape[0]):
+            start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
+            for j in range(p):
+                src, row = bufs[s, k + j], dest[start + j * step]
+                for i in range(lo, hi):
+                    row[i] = src[i]
 
 
 def _copy_side(flat, k0, rows, first, keep, frac, exact, side, slot0):
@@ -150,12 +172,17 @@ def _copy_side(flat, k0, rows, first, keep, frac, exact, side, slot0):
                     row[j] = flat[q] * kk + flat[q + 1] * tt
 
 
-def _read_side(side, k, plan, fresh, count, dest):
+def _read_side(side, k, plan, fresh, count, dest, last):
     """Overwrite the columns of the vehicles reset during the chunk, ``fresh[m]`` for
     ``m < count`` in the order of their resets, with their samples in the side buffer (as
-    :func:`_read_rows`)."""
+    :func:`_read_rows`), in parallel: a vehicle reset twice has two slots, and only the later
+    one (found first, into the work row ``last``) is its own."""
     for m in range(count):
+        last[fresh[m]] = m
+    for m in prange(count):
         i = fresh[m]
+        if last[i] != m:
+            continue
         for q in range(plan.shape[0]):
             start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
             row = side[s, m]
@@ -237,10 +264,11 @@ def uniforms_at(addrs: np.ndarray, k: int) -> np.ndarray:
 
 
 if AVAILABLE:
-    copy_rows = njit(cache=True)(_copy_rows)
-    read_rows = njit(cache=True)(_read_rows)
+    _copy_part = njit(cache=True)(_copy_part)
+    copy_rows = njit(cache=True, parallel=True)(_copy_rows)
+    read_rows = njit(cache=True, parallel=True)(_read_rows)
     copy_side = njit(cache=True)(_copy_side)
-    read_side = njit(cache=True)(_read_side)
+    read_side = njit(cache=True, parallel=True)(_read_side)
     unready = njit(cache=True)(_unready)
     add_patches = njit(cache=True)(_add_patches)
 else:

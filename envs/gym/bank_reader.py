@@ -155,6 +155,7 @@ class BankReader(ObstaclePatches):
         self._side = None
         self._fresh = np.empty(n, dtype=np.int64)
         self._n_fresh = 0
+        self._last = np.empty(n, dtype=np.int64)  # read_side's work row
 
     # --- reset ---------------------------------------------------------------------------
     def draw(self, rng: np.random.Generator) -> EpisodeDraw:
@@ -266,7 +267,8 @@ class BankReader(ObstaclePatches):
         elif self.compiled and bank_kernel.AVAILABLE:
             bank_kernel.read_rows(bufs, k, self._plan_array, dest)
             if self._n_fresh:
-                bank_kernel.read_side(self._side, k, self._plan_array, self._fresh, self._n_fresh, dest)
+                bank_kernel.read_side(self._side, k, self._plan_array, self._fresh, self._n_fresh, dest,
+                                      self._last)
             if self._obstacles:
                 self._add_compiled(dest, tick)
             return

@@ -19,7 +19,7 @@ from .bank_reader import _NEVER, CHUNK
 from .config import OBSTACLE_RANGES
 from .contact_plant import ContactPlant
 from .episode_roads import GRID, EpisodeDraw
-from .plant import LinearPlant
+from .plant import LinearPlant, matmul_columns
 
 _PCG64 = np.random.PCG64
 
@@ -186,7 +186,7 @@ class BankReset:
             for c, (w, _, _) in enumerate(ring.channels):
                 g[c] = window[row]
                 row += w
-        block = core._eq @ g
+        block = matmul_columns(core._eq, g, np.empty((core._eq.shape[0], m)))
         obs = np.empty((m, core.n_obs), dtype=np.float32)
         kernel.set_block(block, cols, plant.out, self.obs_rows, self.low, self.high, obs)
         if type(plant) is ContactPlant:

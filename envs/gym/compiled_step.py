@@ -1,9 +1,11 @@
 """``CompiledStep``: a batch's step through the compiled kernel (:mod:`.step_kernel`).
 
-The plant steps as in the numpy path (its own product and, for the contact plant, its mode
-changes); the kernel does the rest. This holds the kernel's constant operands, taken from the
-core once: the layout's rows, the task's term weights, penalties and rules, the running sums'
-rows, and a work buffer. Views of the core's arrays are taken at every step, never
+With one linear map for the batch (:class:`~.plant.LinearPlant`) the kernel does the product
+too, block by block, from the map's nonzero entries; otherwise (the contact plant's mode
+changes, a map per vehicle) the plant steps as in the numpy path and the kernel does the rest.
+This holds the kernel's constant operands, taken from the core once: the map's sparse rows,
+the layout's rows, the task's term weights, penalties and rules, the running sums' rows, and
+a work buffer. Views of the core's arrays are taken at every step, never
 kept (a pickled core would copy a kept view apart from its array).
 """
 
@@ -13,7 +15,7 @@ import numpy as np
 
 from . import step_kernel as kernel
 from .contact_plant import ContactPlant
-from .plant import LinearPlant
+from .plant import LinearPlant, sparse_rows
 from .step_result import StepResult
 
 
@@ -58,6 +60,12 @@ class CompiledStep:
         self._ended = np.empty(n, dtype=np.int64)
         self._all = np.ones(n, dtype=bool)
         self._dummy = np.zeros((0, n))
+        # One map for the batch: the kernel does the product too, block by block (see
+        # step_kernel._product); otherwise the plant steps itself and the kernel does the rest.
+        plant = core.plant
+        self.fused = type(plant) is LinearPlant and plant.M.ndim == 2
+        self.csr = sparse_rows(plant.M) if self.fused else (np.zeros(1, dtype=np.int64),
+                                                            np.zeros(0, dtype=np.int64), np.zeros(0))
 
     @staticmethod
     def applies(core) -> bool:
@@ -75,8 +83,11 @@ class CompiledStep:
             a, clipped = core._checked(action)
         t = core.tick
         core.ring.read(t, plant.window)
-        plant.step(core._actuator_input(a))
-        out = plant.out
+        if self.fused:
+            src, out = plant.operands(core._actuator_input(a))
+        else:
+            plant.step(core._actuator_input(a))
+            src, out = self._dummy, plant.out
         n = core.n
         ip = self.ip
         ip[kernel.P_TICK] = t + 1
@@ -90,7 +101,9 @@ class CompiledStep:
             ip, self.fp, out, self.W, self.obs_rows, self.obs_low, self.obs_high, self.rec_rows,
             *self.sum_rows, core.first_tick, core.end_tick, self._all if active is None else active,
             quad, reward, term_pen, lift_pen, terminated, truncated, core.records.data[t % core.records.rows],
-            *acc, obs, self._ended)
+            *acc, obs, self._ended, *self.csr, src)
+        if self.fused:
+            plant.swap()
         core.tick = t + 1
         if not core._plain_obs:
             obs = core._observe_step(out, t)

@@ -23,7 +23,7 @@ from ..sim.simulator import SimState
 from . import step_kernel
 from .assembly import Assembly
 from .layout import Layout
-from .plant import LinearPlant, matmul_columns, road_reduction, trailing_split
+from .plant import LinearPlant, matmul_columns, road_reduction, sparse_rows, trailing_split
 
 
 class ContactPlant:
@@ -82,7 +82,9 @@ class ContactPlant:
         self.mode = np.zeros(n, dtype=np.int64)
         self._n_flight = 0
         self.compiled = True
-        """Test the modes with the compiled :func:`.step_kernel.mode_check` where numba is installed."""
+        """Where numba is installed: the batch's contact-mode product by the compiled
+        :func:`.step_kernel.product` and the mode test by :func:`.step_kernel.mode_check`."""
+        self._csr = sparse_rows(self.M[0])  # the output block, then the mu rows
         self._low, self._bad = np.empty(n), np.empty(n, dtype=np.int64)
         self._views()
 
@@ -161,7 +163,9 @@ class ContactPlant:
             cur[nw:nw + self.na] = u
             front = self.front
             out, check = nxt[front:front + self.n_out], nxt[front + self.n_out:]
-            if cur.shape[1] <= 64:
+            if cur.shape[1] > 64 and self.compiled and step_kernel.AVAILABLE:
+                step_kernel.product(*self._csr, cur[:self.nin], nxt[front:])
+            elif cur.shape[1] <= 64:
                 np.matmul(self._M0, cur[:self.nin], out=out)
                 np.matmul(self._C0, cur[:self._n_check_in], out=check)
             else:

@@ -187,7 +187,7 @@ class BatchedSuspension(EpisodeQueries):
             g[:self.nr] = r0.T
             g[self.nr] = speeds
             g[self.nr + 1] = 1.0
-            block = self._eq @ g
+            block = matmul_columns(self._eq, g, np.empty((self._eq.shape[0], cols.size)))
             self.plant.set_rows(cols, None, speeds, block)
         else:
             state, block = initial_block(self.asm.sim, self.layout, r0, speeds)

@@ -24,7 +24,9 @@ from .layout import Layout, fast_map
 
 # OpenBLAS runs a product on all cores once m * n * k exceeds 65536 * 4; on a loaded 2-core
 # machine its spinning threads made a (30 x 26) @ (26 x 4096) product take 2-20 ms instead of
-# 0.1-0.3 ms. Feature-major products are therefore split into column blocks under that size.
+# 0.1-0.3 ms. Feature-major products are therefore split into column blocks under that size
+# (the resets' equilibrium products too: OpenBLAS's threads, left spinning after a product of
+# the first reset's 4096 vehicles, held up the compiled step's own threads, 5-16 ms steps).
 _BLAS_SINGLE_THREAD = 65536 * 4
 
 
@@ -55,6 +57,14 @@ def matmul_columns(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> np.ndarray:
     for i in range(0, n, step):
         np.matmul(A, B[:, i:i + step], out=out[:, i:i + step])
     return out
+
+
+def sparse_rows(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``M`` in compressed sparse rows: (row starts, columns, values), zeros left out."""
+    rows, cols = np.nonzero(M)
+    ptr = np.zeros(M.shape[0] + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=M.shape[0]), out=ptr[1:])
+    return ptr, cols.astype(np.int64), np.ascontiguousarray(M[rows, cols], dtype=float)
 
 
 def trailing_split(M: np.ndarray) -> tuple[int, list[slice]] | None:
@@ -226,6 +236,14 @@ class LinearPlant:
         else:
             nxt[self.front:] = np.matmul(self.M, cur[:self.nin].T[:, :, None])[:, :, 0].T
         self.swap()
+
+    def operands(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For a step done elsewhere (the compiled kernel): place ``u`` as :meth:`step` does
+        and return (the step's input rows, the output block it writes); :meth:`swap` after."""
+        cur = self._bufs[self._cur]
+        nw = self.nw
+        cur[nw:nw + self.na] = u
+        return cur[:self.nin], self._bufs[1 - self._cur][self.front:]
 
     def swap(self) -> None:
         """Make the buffer the last step wrote the current one."""

@@ -104,6 +104,53 @@ def test_compiled_step_same_step_autoreset():
     assert ends > 0
 
 
+def _equal(a, b, path=""):
+    """Equal structure and values, bit for bit."""
+    if isinstance(a, dict):
+        assert set(a) == set(b), path
+        for k in a:
+            _equal(a[k], b[k], f"{path}/{k}")
+        return
+    np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=path)
+
+
+@pytest.mark.parametrize("env_id, kwargs", [CASES[0], CASES[2], CASES[3]])
+def test_blocks_and_threads(env_id, kwargs):
+    """Over several blocks of vehicles (the kernels' parallel parts, a partial last block):
+    the compiled step equals the numpy step to rounding, and on one thread it is the
+    two-thread step bit for bit (a vehicle's numbers do not depend on the threads)."""
+    numba = pytest.importorskip("numba")
+    n = 2 * step_kernel.BLOCK + 77
+    fast, ref = _pair(env_id, kwargs, n)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", r".*is out of date.*", DeprecationWarning)
+        one = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
+                           termination={"travel_limit": 0.06}, episode_length=0.7, **kwargs)
+    threads = min(2, numba.config.NUMBA_NUM_THREADS)
+    rng = np.random.default_rng(8)
+    for e in (fast, ref, one):
+        e.reset(seed=4)
+    ends = 0
+    before = numba.get_num_threads()
+    try:
+        for k in range(90):
+            if k % 30 == 0:
+                held = rng.uniform(-1.0, 1.0, (n, fast.unwrapped.core.na))
+            numba.set_num_threads(threads)
+            a, b = fast.step(held), ref.step(held)
+            numba.set_num_threads(1)
+            c = one.step(held)
+            np.testing.assert_array_equal(a[0], b[0])
+            for x, y in zip(a[1:], b[1:]):
+                _close(x, y)
+            for x, y in zip(a, c):
+                _equal(x, y)
+            ends += int(np.count_nonzero(a[2] | a[3]))
+    finally:
+        numba.set_num_threads(before)
+    assert ends > n  # ends in every block, scattered resets, side-buffer reads
+
+
 def test_in_range_refuses_nan_and_out_of_range():
     """The kernel's action check sends NaN, inf and |a| > 1 to the numpy check (clip or refuse)."""
     ok = np.zeros((5, 2))
