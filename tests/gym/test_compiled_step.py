@@ -36,15 +36,16 @@ def _pair(env_id, kwargs, n):
     return envs
 
 
-def _close(a, b, path=""):
-    """Equal structure; float values to 1e-12 of their scale (the products' rounding)."""
+def _close(a, b, path="", exact=False):
+    """Equal structure; float values to 1e-12 of their scale (the products' rounding), or
+    bit for bit (``exact``)."""
     if isinstance(a, dict):
         assert set(a) == set(b), path
         for k in a:
-            _close(a[k], b[k], f"{path}/{k}")
+            _close(a[k], b[k], f"{path}/{k}", exact)
         return
     a, b = np.asarray(a), np.asarray(b)
-    if a.dtype.kind in "fc":
+    if a.dtype.kind in "fc" and not exact:
         scale = max(float(np.max(np.abs(b), initial=0.0)), 1e-300)
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * scale, err_msg=path)
     else:
@@ -104,16 +105,6 @@ def test_compiled_step_same_step_autoreset():
     assert ends > 0
 
 
-def _equal(a, b, path=""):
-    """Equal structure and values, bit for bit."""
-    if isinstance(a, dict):
-        assert set(a) == set(b), path
-        for k in a:
-            _equal(a[k], b[k], f"{path}/{k}")
-        return
-    np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=path)
-
-
 @pytest.mark.parametrize("env_id, kwargs", [CASES[0], CASES[2], CASES[3]])
 def test_blocks_and_threads(env_id, kwargs):
     """Over several blocks of vehicles (the kernels' parallel parts, a partial last block):
@@ -144,7 +135,7 @@ def test_blocks_and_threads(env_id, kwargs):
             for x, y in zip(a[1:], b[1:]):
                 _close(x, y)
             for x, y in zip(a, c):
-                _equal(x, y)
+                _close(x, y, exact=True)
             ends += int(np.count_nonzero(a[2] | a[3]))
     finally:
         numba.set_num_threads(before)
