@@ -79,6 +79,10 @@ SEGMENTS = 8
 """Parts the compiled copy and read split the vehicles into, shared out over numba's threads
 (a vehicle's samples do not depend on them)."""
 
+SERIAL = 512
+"""Up to this many vehicles a copy or read runs on the calling thread alone: waking the
+others costs more than they save (a single env's chunk copy, a small vector env's read)."""
+
 
 def _copy_rows(flat, k0, rows, first, keep, frac, exact, bufs):
     """For vehicle ``i = rows[b]`` and stream ``s``, from ``p = k0[b] + first[s, i]``:
@@ -86,6 +90,9 @@ def _copy_rows(flat, k0, rows, first, keep, frac, exact, bufs):
     ``flat[p + j] keep[s, i] + flat[p + j + 1] frac[s, i]``, in groups of :data:`GROUP`
     vehicles, the :data:`SEGMENTS` parts of ``rows`` in parallel."""
     m = rows.shape[0]
+    if m <= SERIAL:
+        _copy_part(flat, k0, rows, first, keep, frac, exact, bufs, 0, m)
+        return
     part = -(-m // (SEGMENTS * GROUP)) * GROUP
     for seg in prange(SEGMENTS):
         lo = seg * part
@@ -130,16 +137,23 @@ def _read_rows(bufs, k, plan, dest):
     ``plan``, ``dest[start + j step] = bufs[s, k + j]`` for ``j < p`` (rows over the vehicles;
     the :data:`SEGMENTS` parts of them in parallel)."""
     n = dest.shape[1]
+    if n <= SERIAL:
+        _read_part(bufs, k, plan, dest, 0, n)
+        return
     part = -(-n // (SEGMENTS * _LINE)) * _LINE
     for seg in prange(SEGMENTS):
         lo = seg * part
-        hi = min(n, lo + part)
-        for q in range(plan.shape[0]):
-            start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
-            for j in range(p):
-                src, row = bufs[s, k + j], dest[start + j * step]
-                for i in range(lo, hi):
-                    row[i] = src[i]
+        _read_part(bufs, k, plan, dest, lo, min(n, lo + part))
+
+
+def _read_part(bufs, k, plan, dest, lo, hi):
+    """:func:`_read_rows` of the vehicles ``lo`` to ``hi``."""
+    for q in range(plan.shape[0]):
+        start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
+        for j in range(p):
+            src, row = bufs[s, k + j], dest[start + j * step]
+            for i in range(lo, hi):
+                row[i] = src[i]
 
 
 def _copy_side(flat, k0, rows, first, keep, frac, exact, side, slot0):
@@ -177,17 +191,25 @@ def _read_side(side, k, plan, fresh, count, dest, last):
     ``m < count`` in the order of their resets, with their samples in the side buffer (as
     :func:`_read_rows`), in parallel: a vehicle reset twice has two slots, and only the later
     one (found first, into the work row ``last``) is its own."""
+    if count <= SERIAL // 8:  # in order: the later slot writes last
+        for m in range(count):
+            _read_slot(side, k, plan, fresh, m, dest)
+        return
     for m in range(count):
         last[fresh[m]] = m
     for m in prange(count):
-        i = fresh[m]
-        if last[i] != m:
-            continue
-        for q in range(plan.shape[0]):
-            start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
-            row = side[s, m]
-            for j in range(p):
-                dest[start + j * step, i] = row[k + j]
+        if last[fresh[m]] == m:
+            _read_slot(side, k, plan, fresh, m, dest)
+
+
+def _read_slot(side, k, plan, fresh, m, dest):
+    """:func:`_read_side` of slot ``m``."""
+    i = fresh[m]
+    for q in range(plan.shape[0]):
+        start, step, s, p = plan[q, 0], plan[q, 1], plan[q, 2], plan[q, 3]
+        row = side[s, m]
+        for j in range(p):
+            dest[start + j * step, i] = row[k + j]
 
 
 def _unready(on, off, ready, tick, todo):
@@ -265,6 +287,8 @@ def uniforms_at(addrs: np.ndarray, k: int) -> np.ndarray:
 
 if AVAILABLE:
     _copy_part = njit(cache=True)(_copy_part)
+    _read_part = njit(cache=True)(_read_part)
+    _read_slot = njit(cache=True)(_read_slot)
     copy_rows = njit(cache=True, parallel=True)(_copy_rows)
     read_rows = njit(cache=True, parallel=True)(_read_rows)
     copy_side = njit(cache=True)(_copy_side)

@@ -93,6 +93,9 @@ def _product(ptr, cols, vals, src, dest, v0, v1):
 def _product_all(ptr, cols, vals, src, dest):
     """:func:`_product` of every vehicle, the blocks over numba's threads."""
     n = src.shape[1]
+    if n <= BLOCK:  # one block: no threads to wake
+        _product(ptr, cols, vals, src, dest, 0, n)
+        return
     for c in prange((n + BLOCK - 1) // BLOCK):
         v0 = c * BLOCK
         _product(ptr, cols, vals, src, dest, v0, min(n, v0 + BLOCK))
@@ -213,6 +216,13 @@ def _finish(ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl
     :func:`_product`). Returns (episodes ended among the ``active``, their vehicles in
     ``ended``; vehicles at a limit). A vehicle's numbers do not depend on the threads."""
     n = out.shape[1]
+    if n <= BLOCK:  # one block: no threads to wake (a parallel region costs tens of us)
+        if ptr.size > 1:
+            _product(ptr, cols, vals, src, out, 0, n)
+        return _block(ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl_rows,
+                      force_rows, vel_rows, first_tick, end_tick, active, quad, reward, term_pen,
+                      lift_pen, terminated, truncated, record, squares, fourth, max_abs, power, obs,
+                      ended, 0)
     n_blocks = (n + BLOCK - 1) // BLOCK
     counts = np.zeros((n_blocks, 2), dtype=np.int64)
     for c in prange(n_blocks):

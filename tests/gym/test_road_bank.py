@@ -230,6 +230,29 @@ def test_side_buffer_of_a_chunks_resets_is_the_direct_gather(env_id, monkeypatch
     assert side > 5 and copies.count(False) > 0, (side, copies.count(False))
 
 
+@pytest.mark.parametrize("count", [40, 900])
+def test_side_read_takes_a_vehicles_later_slot_on_one_thread_and_on_several(count):
+    """The side buffer's read (serial for a few slots, parallel for many): where a vehicle has
+    two slots (reset twice in a chunk), its column gets the later one's samples, as the reads
+    one slot after another in reset order give."""
+    pytest.importorskip("numba")
+    from suspension_gym.envs.gym import bank_kernel
+
+    rng = np.random.default_rng(3)
+    n, width, k = 700, 20, 3
+    plan = np.array([[0, 1, 0, 4], [4, 2, 1, 3]], dtype=np.int64)  # (start, step, stream, samples)
+    side = rng.standard_normal((2, count, width))
+    fresh = rng.integers(0, n, count)  # repeats: vehicles with two or more slots
+    assert np.unique(fresh).size < count
+    dest = rng.standard_normal((10, n))
+    expect = dest.copy()
+    for m in range(count):  # the reads in reset order
+        for start, step, s, p in plan:
+            expect[start + np.arange(p) * step, fresh[m]] = side[s, m, k:k + p]
+    bank_kernel.read_side(side, k, plan, fresh, count, dest, np.empty(n, dtype=np.int64))
+    np.testing.assert_array_equal(dest, expect)
+
+
 @pytest.mark.parametrize("road", [{"obstacle_probability": 0.5}, {"obstacle_probability": 0.0},
                                   {"obstacle_probability": 0.7, "obstacle_types": ("pothole",)}])
 def test_batched_draws_are_the_draws_one_by_one(road, monkeypatch):
