@@ -217,29 +217,26 @@ class LinearPlant:
             self._cur = 1 - self._cur
             self.out = self._bufs[self._cur][self.front:]
             return
-        cur = self._bufs[self._cur]
-        nxt = self._bufs[1 - self._cur]
-        nw = self.nw
-        cur[nw:nw + self.na] = u
+        src, out = self.operands(u)
         if self._split is not None:
             c, head, tails = self._split
-            out = nxt[self.front:]
-            matmul_columns(head, cur[:c], out)
+            matmul_columns(head, src[:c], out)
             for rows, block, tmp in tails:
-                matmul_columns(block, cur[c:self.nin], tmp)
+                matmul_columns(block, src[c:], tmp)
                 out[rows] += tmp
         elif self.M.ndim == 2:
-            if cur.shape[1] <= 64:
-                np.matmul(self.M, cur[:self.nin], out=nxt[self.front:])
+            if src.shape[1] <= 64:
+                np.matmul(self.M, src, out=out)
             else:
-                matmul_columns(self.M, cur[:self.nin], nxt[self.front:])
+                matmul_columns(self.M, src, out)
         else:
-            nxt[self.front:] = np.matmul(self.M, cur[:self.nin].T[:, :, None])[:, :, 0].T
+            out[:] = np.matmul(self.M, src.T[:, :, None])[:, :, 0].T
         self.swap()
 
     def operands(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """For a step done elsewhere (the compiled kernel): place ``u`` as :meth:`step` does
-        and return (the step's input rows, the output block it writes); :meth:`swap` after."""
+        """Place ``u`` in the current buffer; return (the step's input rows, the output block
+        it writes), for :meth:`step` or a step done elsewhere (the compiled kernel), followed
+        by :meth:`swap`."""
         cur = self._bufs[self._cur]
         nw = self.nw
         cur[nw:nw + self.na] = u
