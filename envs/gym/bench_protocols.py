@@ -52,6 +52,15 @@ TARGETS = {protocol: {f"suspension_gym/{name}{version}": goal for name, goal in 
 """The throughput targets (set for the -v0 ids), shown for their bank variants and -v2 too."""
 
 
+def _kernel_threads() -> int | None:
+    """numba's thread count, which the vector envs' compiled step runs on (None: no numba)."""
+    try:
+        import numba
+    except ImportError:
+        return None
+    return int(numba.get_num_threads())
+
+
 def env_args(spec: str) -> tuple[str, dict[str, Any]]:
     """(registered id, keywords) of a benchmark entry: ``ID`` or ``ID+bank``."""
     if spec.endswith(BANK):
@@ -152,7 +161,8 @@ def run_protocol_benchmark(env_ids=DEFAULT_ENVS, n: int = 4096, rounds: int = 3,
     result: dict[str, Any] = {
         "machine": {"platform": platform.platform(), "python": platform.python_version(),
                     "numpy": np.__version__, "gymnasium": gym.__version__, "cpus": os.cpu_count(),
-                    "load_average_start": list(load0) if load0 else None},
+                    "load_average_start": list(load0) if load0 else None,
+                    "kernel_threads": _kernel_threads()},
         "reference": reference, "num_envs": n, "rounds": rounds, "held_steps": held_steps,
         "fresh_steps": fresh_steps, "held": {}, "fresh": {}, "single": {}, "per_reset_us": {},
     }
@@ -280,4 +290,6 @@ def format_protocol_table(result: dict[str, Any]) -> str:
     if m.get("load_average_start"):
         lines.append(f"load average {m['load_average_start'][0]:.2f} at the start, "
                      f"{m['load_average_end'][0]:.2f} at the end, on {m['cpus']} CPUs")
+    if m.get("kernel_threads"):
+        lines.append(f"compiled batch kernels on {m['kernel_threads']} numba thread(s)")
     return "\n".join(lines)

@@ -66,6 +66,13 @@ def test_quick_run_reports_both_protocols_per_reset_costs_and_ratios():
     assert r["per_reset_us"][QC]["single_reset"] > 0 and "vector_autoreset" in r["per_reset_us"][QC]
     assert r["targets"] == {}  # the targets are for N = 4096 only
     assert "per-reset cost [us]" in r["table"] and "load average" in r["table"]
+    try:
+        import numba
+        threads = numba.get_num_threads()  # the compiled step's threads
+    except ImportError:
+        threads = None
+    assert r["machine"]["kernel_threads"] == threads
+    assert (f"on {threads} numba thread(s)" in r["table"]) == (threads is not None)
     json.dumps(r)
 
 
