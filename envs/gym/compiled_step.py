@@ -1,18 +1,21 @@
 """``CompiledStep``: a batch's step through the compiled kernel (:mod:`.step_kernel`).
 
 With one linear map for the batch (:class:`~.plant.LinearPlant`) the kernel does the product
-too, block by block, from the map's nonzero entries; otherwise (the contact plant's mode
-changes, a map per vehicle) the plant steps as in the numpy path and the kernel does the rest.
+too, block by block, from the map's nonzero entries; with the contact plant
+(:class:`~.contact_plant.ContactPlant`) :func:`.contact_step.finish` does its whole step in
+the blocks (the all-contact product, the maps of vehicles in flight, the mode test and the
+located re-step of mode changes); otherwise (a map per vehicle) the plant steps as in the
+numpy path and the kernel does the rest.
 This holds the kernel's constant operands, taken from the core once: the map's sparse rows,
 the layout's rows, the task's term weights, penalties and rules, the running sums' rows, and
 a work buffer. Views of the core's arrays are taken at every step, never
-kept (a pickled core would copy a kept view apart from its array).
-"""
+kept (a pickled core would copy a kept view apart from its array)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from . import contact_step
 from . import step_kernel as kernel
 from .contact_plant import ContactPlant
 from .plant import LinearPlant, sparse_rows
@@ -64,8 +67,13 @@ class CompiledStep:
         # step_kernel._product); otherwise the plant steps itself and the kernel does the rest.
         plant = core.plant
         self.fused = type(plant) is LinearPlant and plant.M.ndim == 2
-        self.csr = sparse_rows(plant.M) if self.fused else (np.zeros(1, dtype=np.int64),
-                                                            np.zeros(0, dtype=np.int64), np.zeros(0))
+        self.contact = type(plant) is ContactPlant
+        if self.fused:
+            self.csr = sparse_rows(plant.M)
+        elif self.contact:  # the all-contact map: the output block, then the mu rows
+            self.csr = plant._csr
+        else:
+            self.csr = (np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0))
 
     @staticmethod
     def applies(core) -> bool:
@@ -83,10 +91,13 @@ class CompiledStep:
             a, clipped = core._checked(action)
         t = core.tick
         core.ring.read(t, plant.window)
+        u = core._actuator_input(a)
         if self.fused:
-            src, out = plant.operands(core._actuator_input(a))
+            src, out = plant.operands(u)
+        elif self.contact:
+            src, dest, out = plant.operands(u)
         else:
-            plant.step(core._actuator_input(a))
+            plant.step(u)
             src, out = self._dummy, plant.out
         n = core.n
         ip = self.ip
@@ -97,13 +108,20 @@ class CompiledStep:
         obs = np.empty((n, core.n_obs), dtype=np.float32)
         sums = core.sums
         acc = (self._dummy,) * 4 if sums is None else (sums.squares, sums.fourth, sums.max_abs, sums.power)
-        n_end, n_hit = kernel.finish(
-            ip, self.fp, out, self.W, self.obs_rows, self.obs_low, self.obs_high, self.rec_rows,
-            *self.sum_rows, core.first_tick, core.end_tick, self._all if active is None else active,
-            quad, reward, term_pen, lift_pen, terminated, truncated, core.records.data[t % core.records.rows],
-            *acc, obs, self._ended, *self.csr, src)
-        if self.fused:
+        record = core.records.data[t % core.records.rows]
+        args = (ip, self.fp, out, self.W, self.obs_rows, self.obs_low, self.obs_high, self.rec_rows,
+                *self.sum_rows, core.first_tick, core.end_tick, self._all if active is None else active,
+                quad, reward, term_pen, lift_pen, terminated, truncated, record, *acc, obs, self._ended,
+                *self.csr, src)
+        if self.contact:
+            n_end, n_hit, n_flight = contact_step.finish(*args, dest, *plant.kernel_constants, plant.mode,
+                                                         *plant.kernel_maps)
             plant.swap()
+            plant.flying(int(n_flight))
+        else:
+            n_end, n_hit = kernel.finish(*args)
+            if self.fused:
+                plant.swap()
         core.tick = t + 1
         if not core._plain_obs:
             obs = core._observe_step(out, t)

@@ -9,7 +9,10 @@ its mode (one product for the batch while every vehicle is on the road); a vehic
 ``mu`` rows all agree with its mode is done, since its mode held over the whole step. Only a
 vehicle in which some tyre's mode changes (or that ``mu`` disagrees with at a substep
 boundary) is stepped again, from the start of the step, by
-:meth:`~suspension_gym.envs.sim.contact.ContactModes.step`, which locates each change.
+:meth:`~suspension_gym.envs.sim.contact.ContactModes.step`, which locates each change. With
+numba the vector envs do all of this inside the compiled step (:mod:`.contact_step`, from
+:meth:`ContactPlant.operands` and the kernel operands held here); :meth:`ContactPlant.step`
+is the numpy path and the single env's.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import numpy as np
 
 from ..sim.contact import ContactModes
 from ..sim.simulator import SimState
-from . import step_kernel
+from . import contact_step, step_kernel
 from .assembly import Assembly
 from .layout import Layout
 from .plant import LinearPlant, matmul_columns, road_reduction, sparse_rows, trailing_split
@@ -85,6 +88,18 @@ class ContactPlant:
         """Where numba is installed: the batch's contact-mode product by the compiled
         :func:`.step_kernel.product` and the mode test by :func:`.step_kernel.mode_check`."""
         self._csr = sparse_rows(self.M[0])  # the output block, then the mu rows
+        cp = np.zeros(contact_step.N_CPARAMS, dtype=np.int64)
+        cp[[contact_step.C_NOUT, contact_step.C_FRONT, contact_step.C_NW, contact_step.C_NA]] = (
+            self.n_out, self.front, self.nw, self.na)
+        cp[[contact_step.C_NX, contact_step.C_NR, contact_step.C_POINTS]] = modes.nx, modes.nr, self._points
+        cp[contact_step.C_GRID], cp[contact_step.C_DAMPED] = modes.grid, modes._damped
+        self.kernel_constants = (cp, modes.h, float(u_scale), self.M)
+        """The fused kernel's operands before :attr:`mode` (see :func:`.contact_step.finish`)."""
+        self.kernel_maps = (np.ascontiguousarray(self._reduce), *sparse_rows(layout.G), modes.tail_x,
+                            modes.tail_mu, modes.point_substep, modes.mu, modes.flags, modes.gmap,
+                            modes.mugrid, modes.out)
+        """Its operands after :attr:`mode`: the window's reduction, ``G`` in sparse rows, the
+        modes' maps."""
         self._low, self._bad = np.empty(n), np.empty(n, dtype=np.int64)
         self._views()
 
@@ -137,6 +152,20 @@ class ContactPlant:
     def window(self) -> np.ndarray:
         """(n_window, N) rows where the next step's road samples go (see ``RoadRing.read``)."""
         return self._bufs[self._cur][:self.nw]
+
+    def operands(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Place ``u`` in the current buffer; return (the step's input rows, the rows it writes:
+        the output block then the ``mu`` rows, the output block alone), for a step done in the
+        compiled kernel (:func:`.contact_step.finish`), followed by :meth:`swap` and
+        :meth:`flying`."""
+        cur, nxt = self._bufs[self._cur], self._bufs[1 - self._cur]
+        nw = self.nw
+        cur[nw:nw + self.na] = u
+        return cur[:self.nin], nxt[self.front:], self._outs[1 - self._cur]
+
+    def flying(self, count: int) -> None:
+        """Record that ``count`` vehicles are in flight after a step done elsewhere."""
+        self._n_flight = count
 
     def step(self, u: np.ndarray) -> None:
         """Advance with the samples in :attr:`window` and ``u`` (n_act, N) in units of ``u_scale``."""

@@ -56,36 +56,45 @@ def _in_range(a):
 def _product(ptr, cols, vals, src, dest, v0, v1):
     """``dest[:, v0:v1] = M @ src[:, v0:v1]`` for ``M`` in compressed sparse rows (row ``r``:
     ``vals[ptr[r]:ptr[r + 1]]`` at columns ``cols[...]``), the terms of a row summed four at
-    a time in column order (four input rows a pass: a pass per term was memory-bound)."""
+    a time in column order (four input rows a pass: a pass per term was memory-bound).
+    ``src`` and ``dest`` are C-contiguous; they are read through flat views at unsigned
+    offsets, which need no wraparound test (row slices of them cost 10-13 % more)."""
+    n = src.shape[1]
+    s, d = src.reshape(-1), dest.reshape(-1)
     width = v1 - v0
+    u = np.uint64
     for r in range(ptr.size - 1):
-        dest_row = dest[r, v0:v1]
+        o = u(r * n + v0)
         q, end = ptr[r], ptr[r + 1]
         if q == end:
             for b in range(width):
-                dest_row[b] = 0.0
+                d[o + u(b)] = 0.0
             continue
         first = True
         while q < end:
             if end - q >= 4:
                 m0, m1, m2, m3 = vals[q], vals[q + 1], vals[q + 2], vals[q + 3]
-                a0, a1 = src[cols[q], v0:v1], src[cols[q + 1], v0:v1]
-                a2, a3 = src[cols[q + 2], v0:v1], src[cols[q + 3], v0:v1]
+                b0, b1 = u(cols[q] * n + v0), u(cols[q + 1] * n + v0)
+                b2, b3 = u(cols[q + 2] * n + v0), u(cols[q + 3] * n + v0)
                 if first:
                     for b in range(width):
-                        dest_row[b] = m0 * a0[b] + m1 * a1[b] + m2 * a2[b] + m3 * a3[b]
+                        k = u(b)
+                        d[o + k] = m0 * s[b0 + k] + m1 * s[b1 + k] + m2 * s[b2 + k] + m3 * s[b3 + k]
                 else:
                     for b in range(width):
-                        dest_row[b] += m0 * a0[b] + m1 * a1[b] + m2 * a2[b] + m3 * a3[b]
+                        k = u(b)
+                        d[o + k] += m0 * s[b0 + k] + m1 * s[b1 + k] + m2 * s[b2 + k] + m3 * s[b3 + k]
                 q += 4
             else:
-                m0, a0 = vals[q], src[cols[q], v0:v1]
+                m0, b0 = vals[q], u(cols[q] * n + v0)
                 if first:
                     for b in range(width):
-                        dest_row[b] = m0 * a0[b]
+                        k = u(b)
+                        d[o + k] = m0 * s[b0 + k]
                 else:
                     for b in range(width):
-                        dest_row[b] += m0 * a0[b]
+                        k = u(b)
+                        d[o + k] += m0 * s[b0 + k]
                 q += 1
             first = False
 

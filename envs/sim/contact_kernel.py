@@ -92,56 +92,67 @@ def _substep(x, r0, r1, tail, changing, mu, flags, gmap, mugrid, F, h, nx, nr, z
             return x
 
 
+def _walk(vv, road, m0, chk, use_checks, tail_x, tail_mu, psub, mu, flags, gmap, mugrid, F, h, damped,
+          nx, nr, x_end, z, buf, xs):
+    """One vehicle's end state into ``x_end`` (the loop of :meth:`.contact.ContactModes.step`):
+    ``vv = [x, road samples, u, 1]`` (its ``x`` part is overwritten), ``road`` (S + 1, n_road);
+    with ``use_checks``, ``m0`` is its mode at the start and ``chk`` holds ``mu`` at the check
+    points of the whole step in that mode. ``z``, ``buf``, ``xs``: work rows."""
+    S = road.shape[0] - 1
+    nt = mu.shape[0]
+    P = psub.shape[0]
+    tail = vv[nx + (S + 1) * nr:].copy()
+    j = 0
+    first = use_checks
+    while True:
+        if first:
+            m = m0
+            first = False
+        else:
+            _fill_z(z, vv[:nx], road[j], (road[j + 1] - road[j]) / h, tail, nx, nr)
+            m = _mode(mu, z)
+            _matvec(tail_mu[m, j], vv, chk)
+        hit = -1
+        for p in range(P):
+            if psub[p] < j:
+                continue
+            for t in range(nt):
+                if (chk[t * P + p] < 0.0) != flags[m, t]:
+                    hit = p
+                    break
+            if hit >= 0:
+                break
+        if hit < 0:
+            _matvec(tail_x[m, j, S], vv, x_end)
+            return
+        sub = psub[hit]
+        _matvec(tail_x[m, j, sub], vv, xs)
+        x = _substep(xs, road[sub], road[sub + 1], tail, -1 if damped else m,
+                     mu, flags, gmap, mugrid, F, h, nx, nr, z, buf)
+        vv[:nx] = x
+        j = sub + 1
+        if j >= S:
+            x_end[:] = x
+            return
+
+
 def _step_vehicles(v, road, mode0, checks, use_checks, tail_x, tail_mu, psub, mu, flags, gmap, mugrid,
                    F, h, damped, nx, nr):
     """End states (M, nx) of :meth:`.contact.ContactModes.step`, vehicle by vehicle."""
     M, nv = v.shape
-    S = road.shape[1] - 1
     nt, nz = mu.shape
-    P = psub.shape[0]
-    ntail = nv - nx - (S + 1) * nr
     x_end = np.empty((M, nx))
     vv = np.empty(nv)
     z = np.empty(nz)
     buf = np.empty(nz)
-    chk = np.empty(nt * P)
+    chk = np.empty(nt * psub.shape[0])
     xs = np.empty(nx)
     for i in range(M):
         vv[:] = v[i]
-        tail = vv[nv - ntail:].copy()
-        j = 0
-        first = use_checks
-        while True:
-            if first:
-                m = mode0[i]
-                chk[:] = checks[i]
-                first = False
-            else:
-                _fill_z(z, vv[:nx], road[i, j], (road[i, j + 1] - road[i, j]) / h, tail, nx, nr)
-                m = _mode(mu, z)
-                _matvec(tail_mu[m, j], vv, chk)
-            hit = -1
-            for p in range(P):
-                if psub[p] < j:
-                    continue
-                for t in range(nt):
-                    if (chk[t * P + p] < 0.0) != flags[m, t]:
-                        hit = p
-                        break
-                if hit >= 0:
-                    break
-            if hit < 0:
-                _matvec(tail_x[m, j, S], vv, x_end[i])
-                break
-            sub = psub[hit]
-            _matvec(tail_x[m, j, sub], vv, xs)
-            x = _substep(xs, road[i, sub], road[i, sub + 1], tail, -1 if damped else m,
-                         mu, flags, gmap, mugrid, F, h, nx, nr, z, buf)
-            vv[:nx] = x
-            j = sub + 1
-            if j >= S:
-                x_end[i] = x
-                break
+        if use_checks:
+            chk[:] = checks[i]
+        _walk(vv, road[i], mode0[i], chk, use_checks, tail_x, tail_mu, psub, mu, flags, gmap, mugrid,
+              F, h, damped, nx, nr, x_end[i], z, buf, xs)
     return x_end
 
 
@@ -150,6 +161,7 @@ if AVAILABLE:
     _mode = njit(cache=True)(_mode)
     _fill_z = njit(cache=True)(_fill_z)
     _substep = njit(cache=True)(_substep)
+    _walk = njit(cache=True)(_walk)
     step_vehicles = njit(cache=True)(_step_vehicles)
 else:
     step_vehicles = None

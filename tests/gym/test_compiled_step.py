@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from suspension_gym.envs.gym import compiled_step, step_kernel
+from suspension_gym.envs.gym import compiled_step, contact_step, step_kernel
 from suspension_gym.envs.gym.bank_reader import BankReader
 
 pytest.importorskip("numba")
@@ -62,8 +62,9 @@ def test_compiled_step_equals_the_numpy_step(env_id, kwargs, monkeypatch):
     core = fast.unwrapped.core
     assert isinstance(core._compiled, compiled_step.CompiledStep)
     calls = []
-    finish = step_kernel.finish
-    monkeypatch.setattr(step_kernel, "finish", lambda *a: calls.append(1) or finish(*a))
+    kernel = contact_step if "v2" in env_id else step_kernel  # the contact plant's fused step
+    finish = kernel.finish
+    monkeypatch.setattr(kernel, "finish", lambda *a: calls.append(1) or finish(*a))
     rng = np.random.default_rng(5)
     fast.reset(seed=11)
     ref.reset(seed=11)
@@ -201,3 +202,26 @@ def test_mode_check_is_the_numpy_test(rng):
     expect = np.flatnonzero(np.where(mode == 0, check.min(axis=0) < 0.0, (neg != want).any(axis=(0, 1))))
     np.testing.assert_array_equal(bad[:k], expect)
     assert 0 < k < n
+
+
+def test_contact_step_pickled_in_flight():
+    """A vector env on the fused contact step, pickled while tyres are in flight, goes on bit
+    for bit as the original: the modes and the kernel's operands travel with the plant."""
+    import pickle
+
+    env, _ = _pair("suspension_gym/HalfCar-v2", {"road": ROUGH}, 40)
+    env.reset(seed=3)
+    rng = np.random.default_rng(1)
+    plant = env.unwrapped.core.plant
+    for _ in range(200):
+        env.step(rng.uniform(-1.0, 1.0, (40, 2)))
+        if np.count_nonzero(plant.mode):
+            break
+    assert np.count_nonzero(plant.mode)
+    twin = pickle.loads(pickle.dumps(env))
+    assert twin.unwrapped.core.plant.kernel_constants[3] is twin.unwrapped.core.plant.M
+    for _ in range(40):
+        action = rng.uniform(-1.0, 1.0, (40, 2))
+        a, b = env.step(action), twin.step(action)
+        for x, y in zip(a, b):
+            _close(x, y, exact=True)
