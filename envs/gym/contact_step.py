@@ -35,7 +35,7 @@ N_CPARAMS = 9
 
 
 def _restep(v, src, dest, cp, h, u_scale, mode, reduce, gptr, gcols, gvals, tail_x, tail_mu, psub, mu,
-            flags, gmap, mugrid, outs, vv, road, chk, z, buf, xs, xe, y, g):
+            flags, gmap, mugrid, outs, vv, road, chk, z, buf, xs, xe, y, g, here):
     """Vehicle ``v`` again from the start of the step, each mode change located (as
     :meth:`~.contact_plant.ContactPlant.fine`): its output column of ``dest`` and its mode."""
     n_out, front, nw, na, nx, nr = cp[C_NOUT], cp[C_FRONT], cp[C_NW], cp[C_NA], cp[C_NX], cp[C_NR]
@@ -55,7 +55,7 @@ def _restep(v, src, dest, cp, h, u_scale, mode, reduce, gptr, gcols, gvals, tail
     for c in range(chk.size):
         chk[c] = dest[n_out + c, v]
     contact_kernel._walk(vv, road, mode[v], chk, True, tail_x, tail_mu, psub, mu, flags, gmap, mugrid,
-                         cp[C_GRID], h, cp[C_DAMPED] != 0, nx, nr, xe, z, buf, xs)
+                         cp[C_GRID], h, cp[C_DAMPED] != 0, nx, nr, xe, z, buf, xs, here)
     # The end point z = [x, r, r_rate, u, 1], its mode's outputs, then out = G [x, y, r, speed, 1].
     for k in range(nx):
         z[k] = xe[k]
@@ -111,6 +111,7 @@ def _plant_block(v0, v1, src, dest, cp, h, u_scale, ptr, cols, vals, M, mode, re
     z, buf, xs, xe = np.empty(nz), np.empty(nz), np.empty(cp[C_NX]), np.empty(cp[C_NX])
     y = np.empty(outs.shape[1])
     g = np.empty(cp[C_NX] + outs.shape[1] + cp[C_NR] + 2)
+    here = np.empty(cp[C_NR])
     n_flight = 0
     for b in range(width):
         v = v0 + b
@@ -125,7 +126,7 @@ def _plant_block(v0, v1, src, dest, cp, h, u_scale, ptr, cols, vals, M, mode, re
                         wrong = True
         if wrong:
             _restep(v, src, dest, cp, h, u_scale, mode, reduce, gptr, gcols, gvals, tail_x, tail_mu, psub,
-                    mu, flags, gmap, mugrid, outs, vv, road, chk, z, buf, xs, xe, y, g)
+                    mu, flags, gmap, mugrid, outs, vv, road, chk, z, buf, xs, xe, y, g, here)
         n_flight += mode[v] != 0
     return n_flight
 

@@ -45,22 +45,26 @@ def _mode(mu, z):
     return m
 
 
-def _fill_z(z, x, r, rate, tail, nx, nr):
-    """``z = [x, r, rate, tail]`` (the point's state, road height and rate, u and 1)."""
-    z[:nx] = x
-    z[nx:nx + nr] = r
-    z[nx + nr:nx + 2 * nr] = rate
-    z[nx + 2 * nr:] = tail
+def _point(z, x, r, r0, r1, h, tail, nx, nr):
+    """``z = [x, r, (r1 - r0) / h, tail]`` (a point's state, road height, the substep's road
+    rate, u and 1), in place: the walk allocates nothing."""
+    for k in range(nx):
+        z[k] = x[k]
+    for k in range(nr):
+        z[nx + k] = r[k]
+        z[nx + nr + k] = (r1[k] - r0[k]) / h
+    for k in range(tail.shape[0]):
+        z[nx + 2 * nr + k] = tail[k]
 
 
-def _substep(x, r0, r1, tail, changing, mu, flags, gmap, mugrid, F, h, nx, nr, z, buf):
-    """:meth:`.contact.ContactModes._substep` for one vehicle; ``changing < 0``: not known."""
+def _substep(x, r0, r1, tail, changing, mu, flags, gmap, mugrid, F, h, nx, nr, z, buf, here):
+    """:meth:`.contact.ContactModes._substep` for one vehicle; ``changing < 0``: not known.
+    ``here``: work row (n_road), the road height at the vehicle's current time."""
     nt = mu.shape[0]
-    rate = (r1 - r0) / h
-    here = r0.copy()
+    here[:] = r0
     s = 0
     while True:
-        _fill_z(z, x, here, rate, tail, nx, nr)
+        _point(z, x, here, r0, r1, h, tail, nx, nr)
         rem = F - s
         if changing >= 0:
             m = changing
@@ -68,7 +72,7 @@ def _substep(x, r0, r1, tail, changing, mu, flags, gmap, mugrid, F, h, nx, nr, z
         else:
             m = _mode(mu, z)
             _matvec(gmap[m * (F + 1) + rem], z, x)
-            _fill_z(buf, x, r1, rate, tail, nx, nr)
+            _point(buf, x, r1, r0, r1, h, tail, nx, nr)
             if _mode(mu, buf) == m:
                 return x
         q = rem
@@ -87,21 +91,22 @@ def _substep(x, r0, r1, tail, changing, mu, flags, gmap, mugrid, F, h, nx, nr, z
                 break
         _matvec(gmap[m * (F + 1) + q], z, x)
         s += q
-        here = r0 + rate * (s * (h / F))
+        for k in range(nr):  # as r0 + rate * (s * (h / F)), rate = (r1 - r0) / h
+            here[k] = r0[k] + (r1[k] - r0[k]) / h * (s * (h / F))
         if s >= F:
             return x
 
 
 def _walk(vv, road, m0, chk, use_checks, tail_x, tail_mu, psub, mu, flags, gmap, mugrid, F, h, damped,
-          nx, nr, x_end, z, buf, xs):
+          nx, nr, x_end, z, buf, xs, here):
     """One vehicle's end state into ``x_end`` (the loop of :meth:`.contact.ContactModes.step`):
     ``vv = [x, road samples, u, 1]`` (its ``x`` part is overwritten), ``road`` (S + 1, n_road);
     with ``use_checks``, ``m0`` is its mode at the start and ``chk`` holds ``mu`` at the check
-    points of the whole step in that mode. ``z``, ``buf``, ``xs``: work rows."""
+    points of the whole step in that mode. ``z``, ``buf``, ``xs``, ``here``: work rows."""
     S = road.shape[0] - 1
     nt = mu.shape[0]
     P = psub.shape[0]
-    tail = vv[nx + (S + 1) * nr:].copy()
+    tail = vv[nx + (S + 1) * nr:]  # u and 1: the walk writes only the state part of vv
     j = 0
     first = use_checks
     while True:
@@ -109,7 +114,7 @@ def _walk(vv, road, m0, chk, use_checks, tail_x, tail_mu, psub, mu, flags, gmap,
             m = m0
             first = False
         else:
-            _fill_z(z, vv[:nx], road[j], (road[j + 1] - road[j]) / h, tail, nx, nr)
+            _point(z, vv, road[j], road[j], road[j + 1], h, tail, nx, nr)
             m = _mode(mu, z)
             _matvec(tail_mu[m, j], vv, chk)
         hit = -1
@@ -128,7 +133,7 @@ def _walk(vv, road, m0, chk, use_checks, tail_x, tail_mu, psub, mu, flags, gmap,
         sub = psub[hit]
         _matvec(tail_x[m, j, sub], vv, xs)
         x = _substep(xs, road[sub], road[sub + 1], tail, -1 if damped else m,
-                     mu, flags, gmap, mugrid, F, h, nx, nr, z, buf)
+                     mu, flags, gmap, mugrid, F, h, nx, nr, z, buf, here)
         vv[:nx] = x
         j = sub + 1
         if j >= S:
@@ -147,19 +152,20 @@ def _step_vehicles(v, road, mode0, checks, use_checks, tail_x, tail_mu, psub, mu
     buf = np.empty(nz)
     chk = np.empty(nt * psub.shape[0])
     xs = np.empty(nx)
+    here = np.empty(nr)
     for i in range(M):
         vv[:] = v[i]
         if use_checks:
             chk[:] = checks[i]
         _walk(vv, road[i], mode0[i], chk, use_checks, tail_x, tail_mu, psub, mu, flags, gmap, mugrid,
-              F, h, damped, nx, nr, x_end[i], z, buf, xs)
+              F, h, damped, nx, nr, x_end[i], z, buf, xs, here)
     return x_end
 
 
 if AVAILABLE:
     _matvec = njit(cache=True)(_matvec)
     _mode = njit(cache=True)(_mode)
-    _fill_z = njit(cache=True)(_fill_z)
+    _point = njit(cache=True)(_point)
     _substep = njit(cache=True)(_substep)
     _walk = njit(cache=True)(_walk)
     step_vehicles = njit(cache=True)(_step_vehicles)
