@@ -174,7 +174,7 @@ class BankReset:
             sel = sel[:n_sel]
             obstacle, early = self._obstacles(sel, cols, rngs, addrs, speed, u, first_tick)
             for b, d in zip(sel.tolist(), obstacle):
-                draws.obstacle[cols[b]] = d
+                draws.obstacle[col_list[b]] = d
                 kinds[b] = d[0]
         ring._obstacles += n_sel - n_had  # np.count_nonzero(ring.off >= 0)
         if ring._tau0 is not None and first_tick < ring._tau0 + CHUNK:

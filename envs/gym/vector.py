@@ -113,7 +113,7 @@ class SuspensionVectorEnv(CoreDescription, VectorEnv):
         for i in rows:
             if seeds[i] is not None or self._rngs[i] is None:
                 self._rngs[i], _ = seeding.np_random(seeds[i])
-        obs, info = self.core.reset(rows, [self._rngs[i] for i in rows], self.core.tick)
+        obs, info = self.core.reset(rows, self._rngs_of(rows), self.core.tick)
         if not self._started:
             self._obs = np.zeros((n, self.core.n_obs), dtype=np.float32)
             self._started = True
@@ -137,7 +137,7 @@ class SuspensionVectorEnv(CoreDescription, VectorEnv):
             terminated, truncated = res.terminated.copy(), res.truncated.copy()
             if pending.any():
                 rows = np.flatnonzero(pending)
-                obs, rinfo = self.core.reset(rows, [self._rngs[i] for i in rows], self.core.tick)
+                obs, rinfo = self.core.reset(rows, self._rngs_of(rows), self.core.tick)
                 res.obs[rows] = obs
                 res.reward[rows] = 0.0
                 terminated[rows] = False
@@ -156,11 +156,17 @@ class SuspensionVectorEnv(CoreDescription, VectorEnv):
                     final_obs[i] = res.obs[i].copy()
                 infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
                 infos["final_info"], infos["_final_info"] = self._step_info(res, done), done.copy()
-                obs, rinfo = self.core.reset(rows, [self._rngs[i] for i in rows], self.core.tick)
+                obs, rinfo = self.core.reset(rows, self._rngs_of(rows), self.core.tick)
                 res.obs[rows] = obs
                 infos.update(_rows_info(rinfo, rows, self.num_envs))
         self._obs = res.obs  # fresh every step; reset() returns a copy of it
         return res.obs, res.reward.copy(), terminated, truncated, infos
+
+    def _rngs_of(self, rows: np.ndarray) -> list[np.random.Generator]:
+        """The generators of vehicles ``rows``, the list indexed with Python ints (4 vs 7 us
+        for the ~90 half cars a held action resets each step)."""
+        rngs = self._rngs
+        return [rngs[i] for i in rows.tolist()]
 
     def _step_info(self, res: StepResult, mask: np.ndarray) -> dict[str, Any]:
         """Step info in SyncVectorEnv layout, present for the vehicles in ``mask``."""

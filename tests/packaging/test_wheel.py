@@ -26,6 +26,14 @@ road = iso8608_road("C", 120.0, np.random.default_rng(0))
 res = simulate(model, road, 20.0, 2.0, dt=1e-3)
 from suspension_gym.agents.catalog import shipped_agents  # no SB3 needed to list them
 assert shipped_agents("suspension_gym/QuarterCar-v0"), "shipped agents missing from the wheel"
+import gymnasium as gym
+import suspension_gym.envs.gym.step_kernel as kernel
+assert not kernel.AVAILABLE, "the core install has no numba: the numpy step runs"
+envs = gym.make_vec("suspension_gym/QuarterCar-v2", num_envs=70, vectorization_mode="vector_entry_point")
+envs.reset(seed=0)
+for _ in range(20):
+    obs, reward, *_ = envs.step(envs.action_space.sample())
+assert np.isfinite(obs).all() and np.isfinite(reward).all()
 print("OK", here, float(np.sqrt(np.mean(res["body_acc"] ** 2))))
 """
 
