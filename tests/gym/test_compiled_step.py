@@ -10,6 +10,7 @@ import pytest
 
 from suspension_gym.envs.gym import compiled_step, contact_step, step_kernel
 from suspension_gym.envs.gym.bank_reader import BankReader
+from suspension_gym.envs.gym.contact_plant import ContactPlant
 
 pytest.importorskip("numba")
 
@@ -21,6 +22,9 @@ CASES = [
     ("suspension_gym/HalfCar-v2", {"road": ROUGH}),
     ("suspension_gym/QuarterCar-v0", {"sensor_noise": {"body_acc": 0.1}, "sensor_delay": 0.02}),
     ("suspension_gym/QuarterCar-v0", {"actuator": "semi_active"}),
+    # the fused contact step under a preview observation and a delayed, noisy sensor
+    ("suspension_gym/QuarterCarPreview-v1", {"road": ROUGH, "sensor_noise": {"body_acc": 0.1},
+                                             "sensor_delay": 0.02}),
 ]
 
 
@@ -62,7 +66,8 @@ def test_compiled_step_equals_the_numpy_step(env_id, kwargs, monkeypatch):
     core = fast.unwrapped.core
     assert isinstance(core._compiled, compiled_step.CompiledStep)
     calls = []
-    kernel = contact_step if "v2" in env_id else step_kernel  # the contact plant's fused step
+    contact = isinstance(core.plant, ContactPlant)
+    kernel = contact_step if contact else step_kernel  # the contact plant's fused step
     finish = kernel.finish
     monkeypatch.setattr(kernel, "finish", lambda *a: calls.append(1) or finish(*a))
     rng = np.random.default_rng(5)
@@ -81,7 +86,7 @@ def test_compiled_step_equals_the_numpy_step(env_id, kwargs, monkeypatch):
         flying += int(np.count_nonzero(getattr(core.plant, "mode", np.zeros(1))))
     assert len(calls) == 160
     assert ends > n
-    if "v2" in env_id:
+    if contact:
         assert flying > 0  # the re-step of a mode change ran
 
 
