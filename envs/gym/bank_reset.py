@@ -26,12 +26,15 @@ _PCG64 = np.random.PCG64
 
 class EpisodeDraws:
     """Each vehicle's :class:`.EpisodeDraw` of its current episode (or None before its first),
-    a sequence of ``n``: the compiled reset keeps a bank episode's draws as numbers and makes
-    the tuple when it is read (making and storing them took 0.13 ms of a reset of 84 half
-    cars, for tuples that are rarely read); any other reset stores the tuple."""
+    a sequence of ``n``: the compiled reset keeps a bank episode's draws, its obstacle's too,
+    as numbers and makes the tuples when they are read (making and storing them took 0.13 ms
+    of a reset of 84 half cars, for tuples that are rarely read); any other reset stores the
+    tuple."""
 
-    def __init__(self, n: int, classes: tuple[str, ...]) -> None:
+    def __init__(self, n: int, classes: tuple[str, ...], types: tuple[str, ...] = (),
+                 names: tuple[tuple[str, str], ...] = ()) -> None:
         self.classes = classes
+        self.types, self.names = tuple(types), tuple(names)
         self.items: list = [None] * n
         self.lazy = np.zeros(n, dtype=bool)
         """Vehicles whose draws are the numbers below, not ``items``."""
@@ -39,6 +42,19 @@ class EpisodeDraws:
         self.speed = np.zeros(n)
         self.offset = np.zeros(n, dtype=np.int64)
         self.obstacle = np.empty(n, dtype=object)
+        """An obstacle tuple where the reset drew it in Python, else None."""
+        self.kind = np.full(n, -1, dtype=np.int64)
+        """The obstacle's type (index into ``types``) where the kernels drew it, else -1; its
+        two parameters (``names``) and position [m] are ``values``."""
+        self.values = np.zeros((n, 3))
+
+    def _obstacle(self, i: int) -> tuple | None:
+        """Vehicle ``i``'s obstacle as :meth:`.EpisodeRoads.obstacle` makes it."""
+        k = int(self.kind[i])
+        if k < 0:
+            return self.obstacle[i]
+        x, y, z = self.values[i].tolist()
+        return self.types[k], ((self.names[k][0], x), (self.names[k][1], y), ("position", z))
 
     def __len__(self) -> int:
         return len(self.items)
@@ -46,7 +62,7 @@ class EpisodeDraws:
     def __getitem__(self, i: int) -> EpisodeDraw | None:
         if self.lazy[i]:
             self.items[i] = EpisodeDraw(self.classes[self.cls[i]], float(self.speed[i]), None,
-                                        self.obstacle[i], int(self.offset[i]))
+                                        self._obstacle(i), int(self.offset[i]))
             self.lazy[i] = False
         return self.items[i]
 
@@ -89,7 +105,6 @@ class BankReset:
         self.high = np.ascontiguousarray(lay.obs_high[:k], dtype=float)
         self.classes = ring._classes
         self.class_names = np.array(self.classes, dtype=object)
-        core.draws = EpisodeDraws(core.n, self.classes)
         self._none = np.full(core.n, "none", dtype=object)
         # The obstacle types: two parameters each, a height (a pothole's depth, negative) and a
         # length [m], drawn in the kernels; another set of parameters is drawn in Python.
@@ -97,6 +112,8 @@ class BankReset:
         ranges = [OBSTACLE_RANGES[t] for t in cfg.obstacle_types]
         self.types = cfg.obstacle_types
         self.names = [tuple(r) for r in ranges]
+        self.type_names = np.array(self.types, dtype=object)
+        core.draws = EpisodeDraws(core.n, self.classes, self.types, self.names)
         self.obstacles_compiled = all(k in (("height", "length"), ("depth", "length")) for k in self.names)
         if self.obstacles_compiled:
             self.lows = np.array([[lo for lo, _ in r.values()] for r in ranges]).reshape(-1, 2)
@@ -168,14 +185,21 @@ class BankReset:
                                  whole, frac, first_k, first_m, ring._a, ring._keep, ring._frac,
                                  ring.bank.flat, g[c])
         draws.obstacle[cols] = None
+        draws.kind[cols] = -1
         kinds = self._none[:m].copy()
         early = False
         if n_sel:
             sel = sel[:n_sel]
             obstacle, early = self._obstacles(sel, cols, rngs, addrs, speed, u, first_tick)
-            for b, d in zip(sel.tolist(), obstacle):
-                draws.obstacle[col_list[b]] = d
-                kinds[b] = d[0]
+            if self.obstacles_compiled:  # kept as numbers, made into tuples when read
+                kind, values = obstacle
+                draws.kind[cols[sel]] = kind
+                draws.values[cols[sel]] = values
+                kinds[sel] = self.type_names[kind]
+            else:
+                for b, d in zip(sel.tolist(), obstacle):
+                    draws.obstacle[col_list[b]] = d
+                    kinds[b] = d[0]
         ring._obstacles += n_sel - n_had  # np.count_nonzero(ring.off >= 0)
         if ring._tau0 is not None and first_tick < ring._tau0 + CHUNK:
             ring._copy_new(cols, ring._tau0)  # the rest of this chunk for the new episodes
@@ -196,11 +220,11 @@ class BankReset:
             core.hist[:, cols] = obs
         return obs, {"speed": speed, "road_class": self.class_names[cls], "obstacle": kinds}
 
-    def _obstacles(self, sel, cols, rngs, addrs, speed, u, tick0) -> tuple[list[tuple], bool]:
+    def _obstacles(self, sel, cols, rngs, addrs, speed, u, tick0) -> tuple[list[tuple] | tuple, bool]:
         """The obstacles of the vehicles ``sel`` of a reset (their fourth uniform below the
-        obstacle probability), as :meth:`.EpisodeRoads.obstacle` makes them, placed as
-        :meth:`.ObstaclePatches._place` places them; and whether a window reaches one at
-        ``tick0``."""
+        obstacle probability), placed as :meth:`.ObstaclePatches._place` places them, and
+        whether a window reaches one at ``tick0``: drawn in the kernels, their types and values
+        (the numbers of :meth:`.EpisodeRoads.obstacle`'s tuples), else the tuples."""
         ring = self.core.ring
         if not self.obstacles_compiled:
             v = speed[sel].tolist()
@@ -211,9 +235,6 @@ class BankReset:
         v = speed[sel]
         kind, values = kernel.obstacle_draws(addrs[sel], len(self.types), self.lows, self.highs,
                                              v * self.run * ring.roads.h)
-        types, names = self.types, self.names
-        obstacle = [(types[k], ((names[k][0], x), (names[k][1], y), ("position", z)))
-                    for k, (x, y, z) in zip(kind.tolist(), values.tolist())]
         rows = cols[sel]
         lead = ring.roads.lead
         lo, hi = np.full(sel.size, lead), np.full(sel.size, lead + ring.w0 + 1)
@@ -226,4 +247,4 @@ class BankReset:
                                       ring._ready, ring.on, ring.off)
         if longest > ring._patch_len:
             raise AssertionError("obstacle longer than its patch")
-        return obstacle, bool(early)
+        return (kind, values), bool(early)
