@@ -68,10 +68,8 @@ class CompiledStep:
         plant = core.plant
         self.fused = type(plant) is LinearPlant and plant.M.ndim == 2
         self.contact = type(plant) is ContactPlant
-        if self.fused:
-            self.csr = sparse_rows(plant.M)
-        elif self.contact:  # the all-contact map: the output block, then the mu rows
-            self.csr = plant._csr
+        if self.fused or self.contact:  # the contact plant's all-contact map: outputs, then mu rows
+            self.csr = sparse_rows(plant.M if self.fused else plant.M[0])
         else:
             self.csr = (np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0))
 

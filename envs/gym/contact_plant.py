@@ -85,9 +85,8 @@ class ContactPlant:
         self.mode = np.zeros(n, dtype=np.int64)
         self._n_flight = 0
         self.compiled = True
-        """Where numba is installed: the batch's contact-mode product by the compiled
-        :func:`.step_kernel.product` and the mode test by :func:`.step_kernel.mode_check`."""
-        self._csr = sparse_rows(self.M[0])  # the output block, then the mu rows
+        """Where numba is installed, :meth:`step`'s mode test of a batch by the compiled
+        :func:`.step_kernel.mode_check` (a vector env steps in :mod:`.contact_step` then)."""
         cp = np.zeros(contact_step.N_CPARAMS, dtype=np.int64)
         cp[[contact_step.C_NOUT, contact_step.C_FRONT, contact_step.C_NW, contact_step.C_NA]] = (
             self.n_out, self.front, self.nw, self.na)
@@ -192,9 +191,7 @@ class ContactPlant:
             cur[nw:nw + self.na] = u
             front = self.front
             out, check = nxt[front:front + self.n_out], nxt[front + self.n_out:]
-            if cur.shape[1] > 64 and self.compiled and step_kernel.AVAILABLE:
-                step_kernel.product(*self._csr, cur[:self.nin], nxt[front:])
-            elif cur.shape[1] <= 64:
+            if cur.shape[1] <= 64:
                 np.matmul(self._M0, cur[:self.nin], out=out)
                 np.matmul(self._C0, cur[:self._n_check_in], out=check)
             else:

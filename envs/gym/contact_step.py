@@ -57,13 +57,7 @@ def _restep(v, src, dest, cp, h, u_scale, mode, reduce, gptr, gcols, gvals, tail
     contact_kernel._walk(vv, road, mode[v], chk, True, tail_x, tail_mu, psub, mu, flags, gmap, mugrid,
                          cp[C_GRID], h, cp[C_DAMPED] != 0, nx, nr, xe, z, buf, xs, here)
     # The end point z = [x, r, r_rate, u, 1], its mode's outputs, then out = G [x, y, r, speed, 1].
-    for k in range(nx):
-        z[k] = xe[k]
-    for k in range(nr):
-        z[nx + k] = road[S, k]
-        z[nx + nr + k] = (road[S, k] - road[S - 1, k]) / h
-    for a in range(na + 1):
-        z[nx + 2 * nr + a] = vv[nx + n_road + a]
+    contact_kernel._point(z, xe, road[S], road[S - 1], road[S], h, vv[nx + n_road:], nx, nr)
     m = contact_kernel._mode(mu, z)
     contact_kernel._matvec(outs[m], z, y)
     ny = y.size
@@ -96,37 +90,19 @@ def _plant_block(v0, v1, src, dest, cp, h, u_scale, ptr, cols, vals, M, mode, re
                 for c in range(nin):
                     acc += M[m, r, c] * src[c, v]
                 dest[r, v] = acc
-    width = v1 - v0
-    low = np.empty(width)
-    first = dest[n_out, v0:v1]
-    for b in range(width):
-        low[b] = first[b]
-    for r in range(n_out + 1, dest.shape[0]):
-        row = dest[r, v0:v1]
-        for b in range(width):
-            x = row[b]
-            low[b] = x if x < low[b] else low[b]
+    bad = np.empty(v1 - v0, dtype=np.int64)
+    n_bad = step_kernel._mode_rows(dest, n_out, mode, flags, points, np.empty(v1 - v0), bad, v0, v1)
     nv = tail_x.shape[-1]
     vv, road, chk = np.empty(nv), np.empty((reduce.shape[0] // cp[C_NR], cp[C_NR])), np.empty(nt * points)
     z, buf, xs, xe = np.empty(nz), np.empty(nz), np.empty(cp[C_NX]), np.empty(cp[C_NX])
     y = np.empty(outs.shape[1])
     g = np.empty(cp[C_NX] + outs.shape[1] + cp[C_NR] + 2)
     here = np.empty(cp[C_NR])
+    for k in range(n_bad):
+        _restep(bad[k], src, dest, cp, h, u_scale, mode, reduce, gptr, gcols, gvals, tail_x, tail_mu, psub,
+                mu, flags, gmap, mugrid, outs, vv, road, chk, z, buf, xs, xe, y, g, here)
     n_flight = 0
-    for b in range(width):
-        v = v0 + b
-        m = mode[v]
-        if m == 0:
-            wrong = low[b] < 0.0  # a tyre off the road somewhere in the step
-        else:
-            wrong = False
-            for t in range(nt):
-                for p in range(points):
-                    if (dest[n_out + t * points + p, v] < 0.0) != flags[m, t]:
-                        wrong = True
-        if wrong:
-            _restep(v, src, dest, cp, h, u_scale, mode, reduce, gptr, gcols, gvals, tail_x, tail_mu, psub,
-                    mu, flags, gmap, mugrid, outs, vv, road, chk, z, buf, xs, xe, y, g, here)
+    for v in range(v0, v1):
         n_flight += mode[v] != 0
     return n_flight
 
@@ -160,14 +136,8 @@ def _finish(ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl
             ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl_rows, force_rows,
             vel_rows, first_tick, end_tick, active, quad, reward, term_pen, lift_pen, terminated,
             truncated, record, squares, fourth, max_abs, power, obs, ended, v0)
-    n_ended, n_hit, n_flight = 0, 0, 0
-    for c in range(n_blocks):  # the blocks' ended vehicles, in order
-        for k in range(counts[c, 0]):
-            ended[n_ended + k] = ended[c * B + k]
-        n_ended += counts[c, 0]
-        n_hit += counts[c, 1]
-        n_flight += counts[c, 2]
-    return n_ended, n_hit, n_flight
+    n_ended, n_hit = step_kernel._compact(counts, ended)
+    return n_ended, n_hit, counts[:, 2].sum()
 
 
 if step_kernel.AVAILABLE:

@@ -12,12 +12,13 @@ vehicle's numbers do not depend on the threads, tested bit for bit). For the lin
 map's nonzero entries (:func:`_product`, four terms a pass): on one thread about BLAS's
 speed (quarter car 161 vs 199 us at N=4096, half car 713 vs 905 us, the column-blocked
 single-thread BLAS of :func:`~.plant.matmul_columns`), and on two about half. The contact
-plant's per-mode maps and located mode changes stay in :class:`~.contact_plant.ContactPlant`.
+plant's step runs in the same blocks from :mod:`.contact_step`.
 The same operations on the same operands as the numpy path, except that the product's and
 the term weights' sums run in another order than BLAS's (agreeing to rounding, a few 1e-16
 relative; tested to 1e-12). The loops run over contiguous row slices of a block, which the
 compiler vectorises (indexing whole rows at an offset was 2.6x slower). :func:`mode_check` is
-the contact plant's test of its switching rows against each vehicle's mode. Without numba
+the contact plant's test of its switching rows against each vehicle's mode (per block:
+:func:`_mode_rows`). Without numba
 (``pip install suspension-gym[fast]``) the numpy path runs. The thread count is numba's
 (``NUMBA_NUM_THREADS``, :func:`numba.set_num_threads`).
 """
@@ -97,17 +98,6 @@ def _product(ptr, cols, vals, src, dest, v0, v1):
                         d[o + k] += m0 * s[b0 + k]
                 q += 1
             first = False
-
-
-def _product_all(ptr, cols, vals, src, dest):
-    """:func:`_product` of every vehicle, the blocks over numba's threads."""
-    n = src.shape[1]
-    if n <= BLOCK:  # one block: no threads to wake
-        _product(ptr, cols, vals, src, dest, 0, n)
-        return
-    for c in prange((n + BLOCK - 1) // BLOCK):
-        v0 = c * BLOCK
-        _product(ptr, cols, vals, src, dest, v0, min(n, v0 + BLOCK))
 
 
 def _block(ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl_rows, force_rows,
@@ -242,8 +232,14 @@ def _finish(ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl
             ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl_rows, force_rows,
             vel_rows, first_tick, end_tick, active, quad, reward, term_pen, lift_pen, terminated,
             truncated, record, squares, fourth, max_abs, power, obs, ended, v0)
+    return _compact(counts, ended)
+
+
+def _compact(counts, ended):
+    """The blocks' ended vehicles (block ``c``'s ``counts[c, 0]`` of them from ``ended[c BLOCK]``)
+    moved together in block order; returns (their number, vehicles at a limit: ``counts[:, 1]``)."""
     n_ended, n_hit = 0, 0
-    for c in range(n_blocks):  # the blocks' ended vehicles, in order (n_ended <= c BLOCK)
+    for c in range(counts.shape[0]):  # n_ended <= c BLOCK: nothing is overwritten before it moves
         v0 = c * BLOCK
         for k in range(counts[c, 0]):
             ended[n_ended + k] = ended[v0 + k]
@@ -252,29 +248,31 @@ def _finish(ip, fp, out, W, obs_rows, obs_low, obs_high, rec_rows, sq_rows, defl
     return n_ended, n_hit
 
 
-def _mode_check(check, mode, flags, points, low, bad):
-    """Vehicles whose ``mu`` rows ``check`` (tyre-major, ``points`` a tyre) disagree with their
-    contact mode somewhere in the step (``mu < 0`` where a tyre of the mode is on the road, or
-    ``>= 0`` where it flies), into ``bad``; returns their number (``low``: work row)."""
-    n = check.shape[1]
-    first = check[0]
-    for v in range(n):
-        low[v] = first[v]
-    for r in range(1, check.shape[0]):
-        row = check[r]
-        for v in range(n):
-            x = row[v]
-            low[v] = x if x < low[v] else low[v]
+def _mode_rows(check, r0, mode, flags, points, low, bad, v0, v1):
+    """Vehicles ``v0:v1`` whose ``mu`` rows ``check[r0:]`` (tyre-major, ``points`` a tyre)
+    disagree with their contact mode somewhere in the step (``mu < 0`` where a tyre of the mode
+    is on the road, or ``>= 0`` where it flies), into ``bad``; returns their number (``low``:
+    work row of ``v1 - v0``)."""
+    width = v1 - v0
+    first = check[r0, v0:v1]
+    for b in range(width):
+        low[b] = first[b]
+    for r in range(r0 + 1, check.shape[0]):
+        row = check[r, v0:v1]
+        for b in range(width):
+            x = row[b]
+            low[b] = x if x < low[b] else low[b]
     k = 0
-    for v in range(n):
+    for b in range(width):
+        v = v0 + b
         m = mode[v]
         if m == 0:
-            wrong = low[v] < 0.0
+            wrong = low[b] < 0.0
         else:
             wrong = False
             for t in range(flags.shape[1]):
                 for p in range(points):
-                    if (check[t * points + p, v] < 0.0) != flags[m, t]:
+                    if (check[r0 + t * points + p, v] < 0.0) != flags[m, t]:
                         wrong = True
         if wrong:
             bad[k] = v
@@ -282,12 +280,18 @@ def _mode_check(check, mode, flags, points, low, bad):
     return k
 
 
+def _mode_check(check, mode, flags, points, low, bad):
+    """:func:`_mode_rows` of every vehicle, ``check`` the ``mu`` rows alone."""
+    return _mode_rows(check, 0, mode, flags, points, low, bad, 0, check.shape[1])
+
+
 if AVAILABLE:
     in_range = njit(cache=True)(_in_range)
     _product = njit(cache=True)(_product)
     _block = njit(cache=True)(_block)
+    _compact = njit(cache=True)(_compact)
     finish = njit(cache=True, parallel=True)(_finish)
-    product = njit(cache=True, parallel=True)(_product_all)
+    _mode_rows = njit(cache=True)(_mode_rows)
     mode_check = njit(cache=True)(_mode_check)
 else:
-    in_range = finish = product = mode_check = None
+    in_range = finish = mode_check = None
