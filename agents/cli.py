@@ -28,6 +28,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
         "blind benchmark of the diagnosis on synthetic logs",
     ),
     "sweep": ("suspension_gym.agents.sweep_cmd", "grid/random sweeps of runs on Ray (local or cluster)"),
+    "results": ("suspension_gym.agents.results_cmd", "every agents' and controllers' results table and plot"),
 }
 
 

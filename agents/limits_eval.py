@@ -129,7 +129,7 @@ def format_table(res: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ..envs.io import write_json_atomic
+    from ..envs.io import write_json_atomic, write_text_atomic
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--test-episodes", type=int, default=64)
@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="comma-separated run directories (or model .zip files in one) of trained "
                              "limits agents ('' for none; default: the shipped one)")
     parser.add_argument("--out", default=None,
-                        help="folder for limits_eval.json (nothing written without it)")
+                        help="folder for limits_eval.json / .md (nothing written without it)")
     args = parser.parse_args(argv)
     if args.test_episodes < 2:
         parser.error("--test-episodes must be at least 2")
@@ -149,9 +149,11 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"no trained agent (model.zip) in {', '.join(missing)}")
     names = tuple(p.strip() for p in args.policies.split(",") if p.strip())
     res = evaluate(args.test_episodes, names, agents)
-    print(format_table(res))
+    table = format_table(res)
+    print(table)
     if args.out:
         write_json_atomic(Path(args.out) / "limits_eval.json", res)
+        write_text_atomic(Path(args.out) / "limits_eval.md", table + "\n")
     return 0
 
 
