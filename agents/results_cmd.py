@@ -15,10 +15,13 @@ part the module that makes it, run in order into one folder:
 - ``motor_mass``: what an in-wheel motor's mass costs and what control recovers
   (:mod:`.motor_mass`).
 
-The agents scored are the shipped ones, or with ``--train`` the runs' best evaluations
+The agents scored are the shipped ones (the limits part the ``limits`` agent, the preview
+sensitivity ``preview_comfort_fused``), or with ``--train`` the runs' best evaluations
 (copied to ``OUT/models/`` as :func:`.benchmarks.ship` ships them). A part that fails is
 reported and the others still run (exit status 1); ``OUT/results.md`` and
-``OUT/results.json`` index every part: status, wall time, the equivalent command, files.
+``OUT/results.json`` index every part: status, agents and episodes, wall time, the
+equivalent command, files. A later run into the same folder (``--only`` a part) redoes
+that part and keeps the others' entries.
 """
 
 from __future__ import annotations
@@ -63,18 +66,20 @@ def _parts(only: str) -> list[str]:
     return [p for p in PARTS if p in names]
 
 
-def _agent_dir(args: argparse.Namespace, part: str) -> Path | None:
-    """The run directory of the agent ``part`` scores: the trained run's best evaluation
-    (shipped into ``OUT/models/``) with ``--train``, else None (the part's default, the shipped agent)."""
-    if not args.train:
-        return None
+def _agent_dir(args: argparse.Namespace, part: str) -> Path:
+    """The run directory of the agent ``part`` scores: the shipped one, or with ``--train`` the
+    trained run's best evaluation (shipped into ``OUT/models/``)."""
     from .benchmarks import resolve_env, ship
+    from .catalog import models_dir
 
     name = SHIPPED_BY[part]
+    env = resolve_env(name).split("/")[-1]
+    if not args.train:
+        return models_dir() / env / name
     run = Path(args.out) / "runs" / f"sac_{name}_s{args.seed}"
     if not (run / "model.zip").is_file():
         raise FileNotFoundError(f"no trained {name} agent in {run} (run the agents part with --train first)")
-    return ship(run, Path(args.out) / "models" / resolve_env(name).split("/")[-1] / name)
+    return ship(run, Path(args.out) / "models" / env / name)
 
 
 def _commands(args: argparse.Namespace, part: str) -> list[str]:
@@ -91,9 +96,8 @@ def _commands(args: argparse.Namespace, part: str) -> list[str]:
         return ["frontier", "--env", "suspension_gym/QuarterCar-v0", "--preview", *PREVIEW_HORIZONS,
                 "--out", out]
     argv = ["--test-episodes", n, "--out", out]
-    agent = _agent_dir(args, part) if part in SHIPPED_BY else None
-    if agent is not None:
-        argv += ["--agents" if part == "limits" else "--agent", str(agent)]
+    if part in SHIPPED_BY:
+        argv += ["--agents" if part == "limits" else "--agent", str(_agent_dir(args, part))]
     return argv
 
 
@@ -131,14 +135,14 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--test-episodes must be at least 2 (for an interval)")
     parts = _parts(args.only)
     out = Path(args.out)
-    index: dict[str, Any] = {"out": str(out), "train": bool(args.train), "test_episodes": args.test_episodes,
-                             "seed": args.seed, "parts": {}}
+    index: dict[str, Any] = {"out": str(out), "parts": _earlier_parts(out / "results.json")}
     failed = False
     bar = tqdm(parts, desc="results", unit="part", disable=not sys.stderr.isatty())
     for part in bar:
         bar.set_postfix_str(part)
         t0 = time.time()
-        rec: dict[str, Any] = {}
+        rec: dict[str, Any] = {"agents": "trained" if args.train else "shipped",
+                               "test_episodes": args.test_episodes, "seed": args.seed}
         try:
             argv = _commands(args, part)
             rec["command"] = _shown(part, argv)
@@ -148,23 +152,38 @@ def run(args: argparse.Namespace) -> int:
             rec["status"] = f"error: {type(exc).__name__}: {exc}"
             rec["traceback"] = traceback.format_exc()
         rec["wall_s"] = round(time.time() - t0, 1)
+        rec["finished"] = time.strftime("%Y-%m-%d %H:%M:%S")
         folder = out / part
         rec["files"] = sorted(str(p.relative_to(out)) for p in folder.rglob("*") if p.is_file())
         failed |= rec["status"] != "ok"
         index["parts"][part] = rec
+        index["parts"] = {p: index["parts"][p] for p in PARTS if p in index["parts"]}
         write_json_atomic(out / "results.json", index)  # rewritten as parts finish
         write_text_atomic(out / "results.md", markdown(index))
     print(markdown(index))
     return 1 if failed else 0
 
 
+def _earlier_parts(path: Path) -> dict[str, Any]:
+    """The parts an earlier run into the same folder indexed (kept where this run does not
+    redo them), or none."""
+    import json
+
+    try:
+        parts = json.loads(path.read_text())["parts"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+    return {p: rec for p, rec in parts.items() if p in PARTS and isinstance(rec, dict)}
+
+
 def markdown(index: dict[str, Any]) -> str:
-    """The index of the parts: status, wall time, command, files."""
-    how = "trained first (OUT/runs/)" if index["train"] else "shipped agents"
-    lines = [f"# Results ({how}, {index['test_episodes']} held-out episodes per score)", "",
-             "| part | status | wall time [s] | command | files |", "|---|---|---|---|---|"]
+    """The index of the parts: status, agents and episodes, wall time, command, files."""
+    head = ("part", "status", "agents", "held-out episodes", "wall time [s]", "finished", "command", "files")
+    lines = ["# Results", "", "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for part, rec in index["parts"].items():
-        files = ", ".join(f"`{f}`" for f in rec["files"] if f.endswith((".md", ".png", ".json"))) or "-"
-        command = rec.get("command", "-")
-        lines.append(f"| {part} | {rec['status']} | {rec['wall_s']} | `{command}` | {files} |")
+        shown = [f"`{f}`" for f in rec.get("files", ()) if f.endswith((".md", ".png", ".json"))]
+        files = ", ".join(shown) or "-"
+        cells = [part, rec.get("status", "-"), rec.get("agents", "-"), rec.get("test_episodes", "-"),
+                 rec.get("wall_s", "-"), rec.get("finished", "-"), f"`{rec.get('command', '-')}`", files]
+        lines.append("| " + " | ".join(str(c) for c in cells) + " |")
     return "\n".join(lines) + "\n"

@@ -5,6 +5,7 @@ import json
 import pytest
 
 from suspension_gym.agents import results_cmd
+from suspension_gym.agents.catalog import models_dir
 from suspension_gym.agents.cli import main
 
 
@@ -34,7 +35,10 @@ def test_every_part_runs_in_order_and_is_indexed(tmp_path, monkeypatch, capsys):
     argv = dict(calls)
     assert argv["agents"][argv["agents"].index("--test-episodes") + 1] == "8"
     assert "--train" not in argv["agents"]
-    assert "--agents" not in argv["limits"]  # the shipped agent: the module's default
+    shipped = models_dir() / "QuarterCarPreview-v0" / "preview_comfort_fused"
+    assert argv["preview_sensitivity"][-2:] == ["--agent", str(shipped)]  # the README's agent
+    assert argv["limits"][-2:] == ["--agents", str(models_dir() / "QuarterCar-v0" / "limits")]
+    assert (shipped / "model.zip").is_file()
     assert argv["frontier"][:1] == ["frontier"] and "0.25" in argv["frontier"]
     index = json.loads((tmp_path / "results.json").read_text())
     assert all(rec["status"] == "ok" for rec in index["parts"].values())
@@ -52,6 +56,14 @@ def test_a_failing_part_is_reported_and_the_others_still_run(tmp_path, monkeypat
     assert parts["limits"]["status"] == "error: RuntimeError: limits broke"
     assert "RuntimeError" in parts["limits"]["traceback"]
     assert parts["frontier"]["status"] == parts["motor_mass"]["status"] == "ok"
+    # Redoing one part into the same folder keeps the others' entries.
+    _fake_parts(monkeypatch)
+    assert main(["results", "--out", str(tmp_path), "--only", "limits", "--test-episodes", "4"]) == 0
+    parts = json.loads((tmp_path / "results.json").read_text())["parts"]
+    assert list(parts) == ["frontier", "limits", "motor_mass"]
+    assert parts["limits"]["status"] == "ok" and parts["limits"]["test_episodes"] == 4
+    assert parts["motor_mass"]["test_episodes"] == 64
+    assert "| limits | ok | shipped | 4 |" in (tmp_path / "results.md").read_text()
 
 
 def test_training_scores_the_trained_agents_best_evaluations(tmp_path, monkeypatch):
