@@ -134,6 +134,12 @@ def run(args: argparse.Namespace) -> int:
     if args.test_episodes < 2:
         raise ValueError("--test-episodes must be at least 2 (for an interval)")
     parts = _parts(args.only)
+    if args.experiments:  # a usage error now, not a failed part an hour in
+        from .benchmarks import EXPERIMENTS
+
+        unknown = [e for e in args.experiments.split(",") if e.strip() not in EXPERIMENTS]
+        if unknown:
+            raise ValueError(f"unknown experiment(s) {', '.join(unknown)}; valid: {', '.join(EXPERIMENTS)}")
     out = Path(args.out)
     index: dict[str, Any] = {"out": str(out), "parts": _earlier_parts(out / "results.json")}
     failed = False

@@ -86,7 +86,8 @@ def test_training_scores_the_trained_agents_best_evaluations(tmp_path, monkeypat
     assert "preview_sensitivity" not in argv
 
 
-@pytest.mark.parametrize("argv", [["--only", "agents,telepathy"], ["--test-episodes", "1"]])
+@pytest.mark.parametrize("argv", [["--only", "agents,telepathy"], ["--test-episodes", "1"],
+                                  ["--experiments", "quarter,telepathy"]])
 def test_bad_arguments_are_usage_errors(tmp_path, argv, capsys):
     assert main(["results", "--out", str(tmp_path), *argv]) == 2
     assert "error" in capsys.readouterr().err
