@@ -15,13 +15,14 @@ part the module that makes it, run in order into one folder:
 - ``motor_mass``: what an in-wheel motor's mass costs and what control recovers
   (:mod:`.motor_mass`).
 
-The agents scored are the shipped ones (the limits part the ``limits`` agent, the preview
-sensitivity ``preview_comfort_fused``), or with ``--train`` the runs' best evaluations
-(copied to ``OUT/models/`` as :func:`.benchmarks.ship` ships them). A part that fails is
-reported and the others still run (exit status 1); ``OUT/results.md`` and
-``OUT/results.json`` index every part: status, agents and episodes, wall time, the
-equivalent command, files. A later run into the same folder (``--only`` a part) redoes
-that part and keeps the others' entries.
+It needs the ``[train]`` extra (the agents) and ``[mpc]`` (the limits part's MPC); a part
+whose dependency is missing fails with that reason. The agents scored are the shipped ones
+(the limits part the ``limits`` agent, the preview sensitivity ``preview_comfort_fused``),
+or with ``--train`` the runs' best evaluations (copied to ``OUT/models/`` as
+:func:`.benchmarks.ship` ships them). A part that fails is reported and the others still run
+(exit status 1); ``OUT/results.md`` and ``OUT/results.json`` index every part: status,
+agents and episodes, wall time, the equivalent command, files. A later run into the same
+folder (``--only`` a part) redoes that part and keeps the others' entries.
 """
 
 from __future__ import annotations
