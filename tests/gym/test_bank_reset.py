@@ -130,3 +130,23 @@ def test_pickled_env_draws_from_its_own_generators():
         _equal(a, b)
         ends += int(np.count_nonzero(a[2] | a[3]))
     assert ends > 8
+
+
+def test_reseeded_env_draws_from_its_new_generators():
+    """After ``reset(seed=...)`` the vehicles have new generators: the cached state addresses
+    of the old ones are not used (the episodes equal a fresh env's on the new seed)."""
+    kw = {"termination": {"travel_limit": 0.03}, "episode_length": 0.4}
+    env = gym.make_vec("suspension_gym/QuarterCar-v2", num_envs=8, **kw)
+    fresh = gym.make_vec("suspension_gym/QuarterCar-v2", num_envs=8, **kw)
+    held = np.where(np.arange(8)[:, None] % 2, 1.0, -1.0)
+    env.reset(seed=2)
+    for _ in range(30):
+        env.step(held)
+    assert any(b is not None for b in env.unwrapped.core._reset_compiled._bits)
+    _equal(env.reset(seed=3), fresh.reset(seed=3))
+    ends = 0
+    for _ in range(60):
+        a, b = env.step(held), fresh.step(held)
+        _equal(a, b)
+        ends += int(np.count_nonzero(a[2] | a[3]))
+    assert ends > 8
