@@ -111,42 +111,44 @@ def test_other_bit_generators_reset_in_numpy():
     assert obs.shape == (3, core.n_obs) and len(info["speed"]) == 3
 
 
+_ENDING = {"termination": {"travel_limit": 0.03}, "episode_length": 0.4}
+"""Short episodes that held actions end early: resets every few steps."""
+_HELD = np.where(np.arange(8)[:, None] % 2, 1.0, -1.0)
+
+
+def _ending_env():
+    """Eight QuarterCar-v2 vehicles that have reset through the kernels (addresses cached)."""
+    env = gym.make_vec("suspension_gym/QuarterCar-v2", num_envs=8, **_ENDING)
+    env.reset(seed=2)
+    for _ in range(30):
+        env.step(_HELD)
+    assert any(b is not None for b in env.unwrapped.core._reset_compiled._bits)
+    return env
+
+
+def _steps_equal(env, other, steps=60):
+    """Both envs stepped with the held actions give equal results; more than 8 episodes end."""
+    ends = 0
+    for _ in range(steps):
+        a, b = env.step(_HELD), other.step(_HELD)
+        _equal(a, b)
+        ends += int(np.count_nonzero(a[2] | a[3]))
+    assert ends > 8
+
+
 def test_pickled_env_draws_from_its_own_generators():
     """A clone (pickle) resets through the kernels with its own generators: the cached state
     addresses are not carried over (they would draw from the original's)."""
     import pickle
 
-    env = gym.make_vec("suspension_gym/QuarterCar-v2", num_envs=8, termination={"travel_limit": 0.03},
-                       episode_length=0.4)
-    env.reset(seed=2)
-    held = np.where(np.arange(8)[:, None] % 2, 1.0, -1.0)
-    for _ in range(30):
-        env.step(held)
-    assert any(b is not None for b in env.unwrapped.core._reset_compiled._bits)
-    twin = pickle.loads(pickle.dumps(env))
-    ends = 0
-    for _ in range(60):
-        a, b = env.step(held), twin.step(held)
-        _equal(a, b)
-        ends += int(np.count_nonzero(a[2] | a[3]))
-    assert ends > 8
+    env = _ending_env()
+    _steps_equal(env, pickle.loads(pickle.dumps(env)))
 
 
 def test_reseeded_env_draws_from_its_new_generators():
     """After ``reset(seed=...)`` the vehicles have new generators: the cached state addresses
     of the old ones are not used (the episodes equal a fresh env's on the new seed)."""
-    kw = {"termination": {"travel_limit": 0.03}, "episode_length": 0.4}
-    env = gym.make_vec("suspension_gym/QuarterCar-v2", num_envs=8, **kw)
-    fresh = gym.make_vec("suspension_gym/QuarterCar-v2", num_envs=8, **kw)
-    held = np.where(np.arange(8)[:, None] % 2, 1.0, -1.0)
-    env.reset(seed=2)
-    for _ in range(30):
-        env.step(held)
-    assert any(b is not None for b in env.unwrapped.core._reset_compiled._bits)
+    env = _ending_env()
+    fresh = gym.make_vec("suspension_gym/QuarterCar-v2", num_envs=8, **_ENDING)
     _equal(env.reset(seed=3), fresh.reset(seed=3))
-    ends = 0
-    for _ in range(60):
-        a, b = env.step(held), fresh.step(held)
-        _equal(a, b)
-        ends += int(np.count_nonzero(a[2] | a[3]))
-    assert ends > 8
+    _steps_equal(env, fresh)
