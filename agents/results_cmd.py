@@ -59,12 +59,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="training seed (with --train)")
 
 
-def _parts(only: str) -> list[str]:
-    names = [p.strip() for p in only.split(",") if p.strip()]
-    unknown = [p for p in names if p not in PARTS]
+def _listed(text: str, valid, what: str) -> list[str]:
+    """The comma-separated names in ``text``, each one of ``valid`` (else a ``ValueError``)."""
+    names = [p.strip() for p in text.split(",") if p.strip()]
+    unknown = [p for p in names if p not in valid]
     if unknown or not names:
-        raise ValueError(f"unknown part(s) {', '.join(unknown) or '(none given)'}; valid: {', '.join(PARTS)}")
-    return [p for p in PARTS if p in names]
+        given = ", ".join(unknown) or "(none given)"
+        raise ValueError(f"unknown {what}(s) {given}; valid: {', '.join(valid)}")
+    return names
 
 
 def _agent_dir(args: argparse.Namespace, part: str) -> Path:
@@ -134,13 +136,12 @@ def run(args: argparse.Namespace) -> int:
 
     if args.test_episodes < 2:
         raise ValueError("--test-episodes must be at least 2 (for an interval)")
-    parts = _parts(args.only)
+    only = _listed(args.only, PARTS, "part")
+    parts = [p for p in PARTS if p in only]
     if args.experiments:  # a usage error now, not a failed part an hour in
         from .benchmarks import EXPERIMENTS
 
-        unknown = [e for e in args.experiments.split(",") if e.strip() not in EXPERIMENTS]
-        if unknown:
-            raise ValueError(f"unknown experiment(s) {', '.join(unknown)}; valid: {', '.join(EXPERIMENTS)}")
+        _listed(args.experiments, EXPERIMENTS, "experiment")
     out = Path(args.out)
     index: dict[str, Any] = {"out": str(out), "parts": _earlier_parts(out / "results.json")}
     failed = False
